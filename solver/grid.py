@@ -1,0 +1,106 @@
+"""The spherical grid of the cup, eq. (16), and its fixed sparsity pattern.
+
+``theta`` and ``phi`` both run over [0, pi] with the rim nodes included, so the grid covers
+the hemisphere y >= 0 and its four edges are the rim (held at p_0). Arrays on the grid have
+shape ``(n_theta, n_phi)``, index ``[i, j]`` = ``(theta_i, phi_j)``; the unknowns are the
+interior nodes in row-major order.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Grid:
+    """Grid geometry, quadrature weights and the 5-point sparsity pattern, built once."""
+
+    theta: Array
+    """(n_theta,) node angles, rad."""
+    phi: Array
+    """(n_phi,) node angles, rad."""
+    d_theta: float
+    d_phi: float
+    r_hat: Array
+    """(3, n_theta, n_phi) radial unit vectors, eq. (16)."""
+    e_theta: Array
+    """(3, n_theta, n_phi) unit vectors d r_hat / d theta."""
+    e_phi: Array
+    """(3, n_theta, n_phi) unit vectors along increasing phi."""
+    sin_theta: Array
+    """(n_theta, 1) sin(theta_i)."""
+    sin_theta_face: Array
+    """(n_theta - 1, 1) sin at theta_{i+1/2}."""
+    weights: Array
+    """(n_theta, n_phi) trapezoidal weights of d theta d phi (rad^2)."""
+    interior: NDArray[np.bool_]
+    """(n_theta, n_phi) True off the rim."""
+    rows: NDArray[np.int64]
+    """Row index of each stored entry of the Reynolds Jacobian (interior numbering)."""
+    cols: NDArray[np.int64]
+    """Column index of each stored entry."""
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return (self.theta.size, self.phi.size)
+
+    @property
+    def n_unknowns(self) -> int:
+        return (self.theta.size - 2) * (self.phi.size - 2)
+
+
+def make_grid(n_theta: int, n_phi: int) -> Grid:
+    """Build the grid of ``n_theta x n_phi`` nodes (rim included) and its pattern."""
+    theta = np.linspace(0.0, np.pi, n_theta)
+    phi = np.linspace(0.0, np.pi, n_phi)
+    T, P = np.meshgrid(theta, phi, indexing='ij')
+    r_hat = np.stack([np.sin(T) * np.cos(P), np.sin(T) * np.sin(P), np.cos(T)])
+    e_theta = np.stack([np.cos(T) * np.cos(P), np.cos(T) * np.sin(P), -np.sin(T)])
+    e_phi = np.stack([-np.sin(P), np.cos(P), np.zeros_like(P)])
+    w_t = np.full(n_theta, theta[1] - theta[0])
+    w_t[[0, -1]] *= 0.5
+    w_p = np.full(n_phi, phi[1] - phi[0])
+    w_p[[0, -1]] *= 0.5
+    interior = np.zeros((n_theta, n_phi), dtype=bool)
+    interior[1:-1, 1:-1] = True
+    rows, cols = _five_point_pattern(n_theta - 2, n_phi - 2)
+    return Grid(
+        theta=theta,
+        phi=phi,
+        d_theta=float(theta[1] - theta[0]),
+        d_phi=float(phi[1] - phi[0]),
+        r_hat=r_hat,
+        e_theta=e_theta,
+        e_phi=e_phi,
+        sin_theta=np.sin(theta)[:, None],
+        sin_theta_face=np.sin(0.5 * (theta[1:] + theta[:-1]))[:, None],
+        weights=np.outer(w_t, w_p),
+        interior=interior,
+        rows=rows,
+        cols=cols,
+    )
+
+
+def _five_point_pattern(m: int, n: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """Row/column indices of the 5-point stencil on an ``m x n`` interior block.
+
+    Entries are ordered centre, theta-, theta+, phi-, phi+ (each a full ``m x n`` block, with
+    out-of-range neighbours dropped), matching :func:`solver.reynolds.jacobian_data`.
+    """
+    idx = np.arange(m * n).reshape(m, n)
+    rows = [idx.ravel()]
+    cols = [idx.ravel()]
+    rows.append(idx[1:, :].ravel())
+    cols.append(idx[:-1, :].ravel())
+    rows.append(idx[:-1, :].ravel())
+    cols.append(idx[1:, :].ravel())
+    rows.append(idx[:, 1:].ravel())
+    cols.append(idx[:, :-1].ravel())
+    rows.append(idx[:, :-1].ravel())
+    cols.append(idx[:, 1:].ravel())
+    return np.concatenate(rows).astype(np.int64), np.concatenate(cols).astype(np.int64)

@@ -1,0 +1,275 @@
+"""Newton iterations of one time step: eqs. (38)-(39), (41)-(43), and the coupled scheme.
+
+* :func:`solve_pressure` - relaxed Newton on the fluid pressure for a given eccentricity,
+  with cavitation projection (38) and the relaxation law (39).
+* :func:`solve_reference` - the paper's inverse problem: an outer Newton on n with the
+  forward-difference Jacobian (42), each evaluation a full :func:`solve_pressure`.
+* :func:`solve_coupled` - one Newton on (p, n) together: the load rows are bordered onto
+  the Reynolds Jacobian, so dN/dn comes from the same sparse factorisation.
+
+Convergence is judged on the total pressure p_t and on the load (DESIGN.md section 4): in
+contact zones the fluid part p is weakly determined while p_t is fixed by the geometry.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse.linalg as spla
+from numpy.typing import NDArray
+
+from solver.errors import ConvergenceError
+from solver.film import Kinematics, LocalState, local_state
+from solver.grid import Grid
+from solver.parameters import Parameters
+from solver.reynolds import jacobian, load, load_derivatives, residual, residual_d_dn
+
+Array = NDArray[np.float64]
+
+MAX_HALVINGS = 12
+"""Step halvings tried before a Newton update is given up."""
+PRESSURE_FLOOR = 1.0
+"""Pa per node: floor of the denominator of the p_t change, so a field near zero can
+converge (a relative test on a vanishing field never does)."""
+JACOBIAN_FLOOR = 1e-2
+"""Below this |n_j| the increment of eq. (42) is absolute (eps) instead of relative."""
+
+
+@dataclass
+class History:
+    """Convergence history of one step: one entry per Newton update."""
+
+    pressure: list[float] = field(default_factory=list)
+    """Relative change of p_t, sum|dp_t| / sum p_t (-)."""
+    load: list[float] = field(default_factory=list)
+    """Relative load error |N - N_ref| / |N_ref| (-), inverse problem only."""
+    pressure_solves: int = 0
+    """Linear solves with the Reynolds Jacobian."""
+
+
+@dataclass
+class Solution:
+    """Converged pressure and local state of one step."""
+
+    p: Array
+    n: Array
+    state: LocalState
+    history: History
+
+
+def relaxation(P: Parameters, n_norm: float) -> float:
+    """Relaxation factor lambda_r(|n|) of eq. (39)."""
+    if n_norm <= 1.0:
+        return 1.0
+    return 1.0 - (1.0 - P.u_r) * (1.0 - np.exp(-(n_norm - 1.0) / P.tau_r))
+
+
+def _relative_change(new: Array, old: Array) -> float:
+    """``sum |new - old| / sum |old|`` of eq. (38), with :data:`PRESSURE_FLOOR`."""
+    total = max(float(np.sum(np.abs(old))), PRESSURE_FLOOR * old.size)
+    return float(np.sum(np.abs(new - old))) / total
+
+
+def _load_scale(N_ref: Array) -> float:
+    return max(float(np.linalg.norm(N_ref)), 1.0)
+
+
+class StepProblem:
+    """Everything fixed during one time step: grid, wear, previous rho h, kinematics."""
+
+    def __init__(
+        self, P: Parameters, grid: Grid, u_w: Array, u_t_prev: Array,
+        n_prev: Array, omega: Array, dt: float,
+    ) -> None:
+        self.P, self.grid, self.u_w, self.u_t_prev = P, grid, u_w, u_t_prev
+        self.n_prev, self.omega, self.dt = n_prev, omega, dt
+        self.R = P.cup_radius
+
+    def evaluate(self, p: Array, n: Array) -> LocalState:
+        return local_state(
+            self.P, self.grid, p, self.u_w, Kinematics(n, self.n_prev, self.omega, self.dt)
+        )
+
+    def residual(self, p: Array, st: LocalState) -> Array:
+        return residual(self.grid, self.R, self.dt, st, p, self.u_t_prev)
+
+    def jacobian(self, p: Array, st: LocalState):  # noqa: ANN201 - scipy sparse matrix
+        return jacobian(self.grid, self.R, self.dt, st, p)
+
+    def load(self, st: LocalState) -> Array:
+        return load(self.grid, self.R, st.p_t)
+
+    def with_interior(self, p: Array, values: Array) -> Array:
+        out = p.copy()
+        inner = values.reshape(out[1:-1, 1:-1].shape)
+        out[1:-1, 1:-1] = np.clip(inner, 0.0, self.P.pressure_cap)
+        return out
+
+
+def solve_pressure(
+    prob: StepProblem, n: Array, p0: Array, history: History | None = None
+) -> Solution:
+    """Relaxed Newton (38) on the fluid pressure at fixed eccentricity ``n``.
+
+    The update is projected onto p >= 0 (cavitation). Two safeguards the paper does not
+    state, both below its relaxation lambda_r (39):
+
+    * while an update would leave a non-finite state or reach
+      ``Parameters.pressure_cap``, the step is halved (squeeze-dominated start-up);
+    * where the Delta_b switch makes the Jacobian jump, Newton can cycle between the
+      film and the contact linearisation: when the p_t change grows, the next step is
+      halved (down to ``lambda_r / 2**MAX_HALVINGS``), and it grows back by 2 after each
+      decrease. Convergence is judged on the change scaled back to ``lambda_r``, so a
+      damped step cannot pass for a converged one.
+    """
+    P = prob.P
+    hist = history if history is not None else History()
+    lam_r = relaxation(P, float(np.linalg.norm(n)))
+    lam_min = lam_r / 2.0**MAX_HALVINGS
+    cap = P.pressure_cap
+    p = p0
+    st = prob.evaluate(p, n)
+    lam = lam_r
+    last = np.inf
+    for _ in range(P.max_pressure_iterations):
+        dp = spla.spsolve(prob.jacobian(p, st), -prob.residual(p, st))
+        hist.pressure_solves += 1
+        for _ in range(MAX_HALVINGS):
+            p_new = prob.with_interior(p, p[1:-1, 1:-1].ravel() + lam * dp)
+            st_new = prob.evaluate(p_new, n)
+            if np.max(p_new) < cap and np.all(np.isfinite(st_new.coeffs.f)):
+                break
+            lam *= 0.5
+        res = _relative_change(st_new.p_t, st.p_t) * lam_r / lam
+        hist.pressure.append(res)
+        p, st = p_new, st_new
+        if res <= P.tol_p:
+            return Solution(p, n, st, hist)
+        lam = max(lam * 0.5, lam_min) if res > last else min(lam * 2.0, lam_r)
+        last = res
+    msg = (
+        f'pressure Newton did not converge in {P.max_pressure_iterations} iterations at '
+        f'n = {np.array2string(n, precision=5)} (last change {hist.pressure[-1]:.3g}, '
+        f'tol_p {P.tol_p:g})'
+    )
+    raise ConvergenceError(msg)
+
+
+def _try_pressure(
+    prob: StepProblem, n: Array, p0: Array, hist: History
+) -> Solution | None:
+    try:
+        return solve_pressure(prob, n, p0, hist)
+    except ConvergenceError:
+        return None
+
+
+def _first_solution(
+    prob: StepProblem, trials: tuple[Array, ...], p0: Array, hist: History
+) -> Solution:
+    """Pressure solution at the first trial eccentricity whose pressure solve converges."""
+    for n in trials[:-1]:
+        sol = _try_pressure(prob, np.array(n, dtype=float), p0, hist)
+        if sol is not None:
+            return sol
+    return solve_pressure(prob, np.array(trials[-1], dtype=float), p0, hist)
+
+
+def solve_reference(
+    prob: StepProblem, N_ref: Array, trials: tuple[Array, ...], p0: Array
+) -> Solution:
+    """The paper's nested Newton (41)-(43) with the forward-difference Jacobian (42).
+
+    ``trials`` are trial eccentricities n^(0), tried in order until a pressure solve
+    converges.
+
+    Safeguard: the eccentricity update is halved while the pressure solve fails or the
+    load error grows (at most ``MAX_HALVINGS`` times).
+    """
+    P = prob.P
+    hist = History()
+    scale = _load_scale(N_ref)
+    sol = _first_solution(prob, trials, p0, hist)
+    n = sol.n
+    F = prob.load(sol.state) - N_ref
+    hist.load.append(float(np.linalg.norm(F)) / scale)
+    for _ in range(P.max_load_iterations):
+        if hist.load[-1] <= P.tol_N:
+            sol.history = hist
+            return sol
+        J_F = np.empty((3, 3))
+        for j in range(3):
+            step = P.eps_jacobian * n[j] if abs(n[j]) > JACOBIAN_FLOOR else P.eps_jacobian
+            n_j = n.copy()
+            n_j[j] += step
+            sol_j = solve_pressure(prob, n_j, sol.p, hist)
+            J_F[:, j] = (prob.load(sol_j.state) - N_ref - F) / step
+        dn = -np.linalg.solve(J_F, F)
+        for _ in range(MAX_HALVINGS):
+            trial = _try_pressure(prob, n + dn, sol.p, hist)
+            if trial is not None:
+                F_trial = prob.load(trial.state) - N_ref
+                if np.linalg.norm(F_trial) < np.linalg.norm(F):
+                    break
+            dn *= 0.5
+        else:
+            msg = f'eccentricity Newton found no descent step at n = {n} (load error {hist.load[-1]:.3g})'
+            raise ConvergenceError(msg)
+        n, sol, F = n + dn, trial, F_trial
+        hist.load.append(float(np.linalg.norm(F)) / scale)
+    msg = (
+        f'eccentricity Newton did not converge in {P.max_load_iterations} iterations '
+        f'(load error {hist.load[-1]:.3g}, tol_N {P.tol_N:g})'
+    )
+    raise ConvergenceError(msg)
+
+
+def solve_coupled(
+    prob: StepProblem, N_ref: Array, trials: tuple[Array, ...], p0: Array
+) -> Solution:
+    """Newton on n with the exact load Jacobian from the Reynolds factorisation.
+
+    At a converged pressure ``R(p, n) = 0`` the implicit-function theorem gives
+    ``dF/dn = dN/dn - dN/dp J_pp^-1 dR/dn`` (the load rows bordered onto the Reynolds
+    Jacobian, reduced by its Schur complement): one sparse factorisation with three right
+    sides replaces the three extra nonlinear solves of eq. (42). The same solves give the
+    first-order pressure change ``-J_pp^-1 dR/dn dn``, used to predict the next pressure so
+    that the inner Newton starts close. The eccentricity step is halved while the pressure
+    solve fails or the load error grows.
+    """
+    P, grid = prob.P, prob.grid
+    hist = History()
+    scale = _load_scale(N_ref)
+    sol = _first_solution(prob, trials, p0, hist)
+    n = sol.n
+    F = prob.load(sol.state) - N_ref
+    hist.load.append(float(np.linalg.norm(F)) / scale)
+    for _ in range(P.max_load_iterations):
+        if hist.load[-1] <= P.tol_N:
+            sol.history = hist
+            return sol
+        st, p = sol.state, sol.p
+        lu = spla.splu(prob.jacobian(p, st))
+        X = lu.solve(residual_d_dn(grid, prob.R, prob.dt, st, p))
+        hist.pressure_solves += 1
+        dN_dp, dN_dn = load_derivatives(grid, prob.R, st)
+        dn = -np.linalg.solve(dN_dn - dN_dp @ X, F)
+        for _ in range(MAX_HALVINGS):
+            p_pred = prob.with_interior(p, p[1:-1, 1:-1].ravel() - X @ dn)
+            trial = _try_pressure(prob, n + dn, p_pred, hist)
+            if trial is not None:
+                F_trial = prob.load(trial.state) - N_ref
+                if np.linalg.norm(F_trial) < np.linalg.norm(F):
+                    break
+            dn *= 0.5
+        else:
+            msg = f'eccentricity Newton found no descent step at n = {n} (load error {hist.load[-1]:.3g})'
+            raise ConvergenceError(msg)
+        n, sol, F = n + dn, trial, F_trial
+        hist.load.append(float(np.linalg.norm(F)) / scale)
+    msg = (
+        f'eccentricity Newton did not converge in {P.max_load_iterations} iterations '
+        f'(load error {hist.load[-1]:.3g}, tol_N {P.tol_N:g})'
+    )
+    raise ConvergenceError(msg)

@@ -1,0 +1,251 @@
+"""The time-stepping MEHL solver: one call of :meth:`Solver.step` per gait sample."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from solver.closed_form import dry_eccentricity
+from solver.errors import ParameterError
+from solver.film import geometric_gap
+from solver.fluid import density
+from solver.grid import Grid, make_grid
+from solver.newton import History, StepProblem, solve_coupled, solve_pressure, solve_reference
+from solver.parameters import Parameters
+from solver.reynolds import load as load_integral
+from solver.reynolds import volume
+from solver.wear import wear_rate
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class SolverState:
+    """What the solver carries from one step to the next (all SI)."""
+
+    steps: int
+    """Converged steps so far."""
+    eccentricity: Array
+    """(3,) dimensionless eccentricity n of the last step."""
+    eccentricity_rate: Array
+    """(3,) dn/dt of the last step, 1/s (predicts the next trial eccentricity)."""
+    pressure: Array
+    """(nt, np) fluid pressure of the last step, Pa (warm start)."""
+    rho_h: Array
+    """(nt, np) rho h of the last step, kg/m^2 (squeeze term)."""
+    wear_depth: Array
+    """(nt, np) accumulated linear wear u_w, m."""
+
+    def to_arrays(self) -> dict[str, Array]:
+        """Plain arrays, for checkpoints (``np.savez``) and messages."""
+        return {
+            'steps': np.array(self.steps),
+            'eccentricity': self.eccentricity.copy(),
+            'eccentricity_rate': self.eccentricity_rate.copy(),
+            'pressure': self.pressure.copy(),
+            'rho_h': self.rho_h.copy(),
+            'wear_depth': self.wear_depth.copy(),
+        }
+
+    @classmethod
+    def from_arrays(cls, arrays: dict[str, ArrayLike]) -> SolverState:
+        """Inverse of :meth:`to_arrays`."""
+        try:
+            return cls(
+                steps=int(np.asarray(arrays['steps'])),
+                eccentricity=np.array(arrays['eccentricity'], dtype=float),
+                eccentricity_rate=np.array(arrays['eccentricity_rate'], dtype=float),
+                pressure=np.array(arrays['pressure'], dtype=float),
+                rho_h=np.array(arrays['rho_h'], dtype=float),
+                wear_depth=np.array(arrays['wear_depth'], dtype=float),
+            )
+        except KeyError as exc:
+            msg = f'solver state is missing the array {exc.args[0]!r}'
+            raise ParameterError(msg) from None
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """Answer of one time step (SI units; fields on the grid are (n_theta, n_phi))."""
+
+    eccentricity: Array
+    """(3,) dimensionless eccentricity n, cup frame."""
+    load: Array
+    """(3,) load integrated from p_t, eq. (26), N, cup frame."""
+    load_reference: Array | None
+    """(3,) prescribed load (inverse problem), N; None for the forward problem."""
+    pressure: Array
+    """Fluid pressure p, Pa."""
+    contact_pressure: Array
+    """Contact pressure p_c, Pa."""
+    film: Array
+    """Film thickness h, m."""
+    wear_depth: Array
+    """Accumulated linear wear u_w after this step, m."""
+    wear_volume: float
+    """Accumulated wear volume, eq. (26), m^3."""
+    wear_volume_increment: float
+    """Wear volume of this step, m^3."""
+    converged: bool
+    iterations: int
+    """Newton updates (the reference algorithm counts its pressure iterations)."""
+    linear_solves: int
+    """Solves with the Reynolds Jacobian."""
+    pressure_residuals: tuple[float, ...]
+    load_residuals: tuple[float, ...]
+
+    @property
+    def total_pressure(self) -> Array:
+        """p_t = p + p_c, Pa."""
+        return self.pressure + self.contact_pressure
+
+    @property
+    def p_max(self) -> float:
+        """Peak total pressure, Pa."""
+        return float(np.max(self.total_pressure))
+
+    @property
+    def h_min(self) -> float:
+        """Minimum film thickness, m."""
+        return float(np.min(self.film))
+
+    @property
+    def full_film(self) -> bool:
+        """True when no node is in contact (full-film regime), False when mixed."""
+        return not bool(np.any(self.contact_pressure > 0.0))
+
+
+class Solver:
+    """MEHL solver of the paper, stepping in time and carrying its state.
+
+    Examples
+    --------
+    >>> s = Solver(Parameters(n_theta=21, n_phi=21))
+    >>> r = s.step(load=[0.0, 1000.0, 0.0], omega=[0.0, 0.0, 1.0], dt=0.01)
+    """
+
+    def __init__(self, parameters: Parameters | None = None) -> None:
+        self.parameters = parameters or Parameters()
+        self.grid: Grid = make_grid(self.parameters.n_theta, self.parameters.n_phi)
+        self._state = self.initial_state()
+
+    def initial_state(self, load: ArrayLike | None = None) -> SolverState:
+        """State before the first step: ``start='separated'`` (centred head) or ``'dry'``.
+
+        The dry start places the head at the dry-contact position of ``load`` (N, cup
+        frame; along the cup axis when omitted).
+        """
+        P, g = self.parameters, self.grid
+        n = np.zeros(3)
+        if P.start == 'dry':
+            N = np.array([0.0, 1.0, 0.0] if load is None else load, dtype=float)
+            W = float(np.linalg.norm(N))
+            direction = N / W if W > 0 else np.array([0.0, 1.0, 0.0])
+            n = direction * dry_eccentricity(P, W) / P.clearance
+        p = np.full(g.shape, P.p_0)
+        h = np.maximum(geometric_gap(P, g, n) + P.k_d * p, P.boundary_layer)
+        return SolverState(0, n, np.zeros(3), p, density(P, p)[0] * h, np.zeros(g.shape))
+
+    @property
+    def state(self) -> SolverState:
+        """A copy of the current state."""
+        return SolverState.from_arrays(self._state.to_arrays())
+
+    def restore(self, state: SolverState) -> None:
+        """Continue from ``state`` (e.g. a checkpoint)."""
+        shape = self.grid.shape
+        for name in ('pressure', 'rho_h', 'wear_depth'):
+            if getattr(state, name).shape != shape:
+                msg = f'state.{name} has shape {getattr(state, name).shape}, grid is {shape}'
+                raise ParameterError(msg)
+        self._state = SolverState.from_arrays(state.to_arrays())
+
+    def step(
+        self,
+        *,
+        omega: ArrayLike,
+        dt: float,
+        load: ArrayLike | None = None,
+        eccentricity: ArrayLike | None = None,
+    ) -> StepResult:
+        """Solve one time step.
+
+        Parameters
+        ----------
+        omega : (3,) array
+            Angular velocity of the head, cup frame, rad/s.
+        dt : float
+            Time since the previous step, s (> 0).
+        load : (3,) array, optional
+            Inverse problem: the load on the cup, cup frame, N.
+        eccentricity : (3,) array, optional
+            Forward problem: the dimensionless eccentricity n.
+
+        Raises
+        ------
+        ParameterError
+            Bad input (wrong shape, non-finite values, dt <= 0, both or neither of load
+            and eccentricity).
+        ConvergenceError
+            The step did not converge; the state is exactly as before the call.
+        """
+        w = _vector('omega', omega)
+        if not (isinstance(dt, (int, float)) and np.isfinite(dt) and dt > 0):
+            msg = f'dt = {dt!r}: must be a positive finite number of seconds'
+            raise ParameterError(msg)
+        if (load is None) == (eccentricity is None):
+            msg = 'give exactly one of load= (inverse problem) and eccentricity= (forward)'
+            raise ParameterError(msg)
+        P, g, s = self.parameters, self.grid, self._state
+        if P.start == 'dry' and s.steps == 0 and load is not None:
+            s = self.initial_state(load)
+        prob = StepProblem(P, g, s.wear_depth, s.rho_h, s.eccentricity, w, float(dt))
+        N_ref: Array | None = None
+        if load is not None:
+            N_ref = _vector('load', load)
+            solve = solve_coupled if P.algorithm == 'coupled' else solve_reference
+            # trial eccentricity n^(0) of eq. (43): extrapolated from the last step's rate.
+            # Starting at n^(0) = n^(k-1) would sit on the cusp that the Cross law puts into
+            # F(n) where the sliding speed vanishes (omega = 0, e_dot = 0).
+            n_trial = s.eccentricity + s.eccentricity_rate * dt
+            sol = solve(prob, N_ref, (n_trial, s.eccentricity), s.pressure)
+        else:
+            n = _vector('eccentricity', eccentricity)
+            sol = solve_pressure(prob, n, s.pressure, History())
+        st = sol.state
+        u_w = s.wear_depth + wear_rate(P, st.h, st.p_t, st.v_sl) * dt
+        R = P.cup_radius
+        V_before = volume(g, R, s.wear_depth)
+        V = volume(g, R, u_w)
+        rate = (sol.n - s.eccentricity) / dt
+        self._state = SolverState(s.steps + 1, sol.n.copy(), rate, sol.p, st.coeffs.u_t, u_w)
+        h = sol.history
+        return StepResult(
+            eccentricity=sol.n.copy(),
+            load=load_integral(g, R, st.p_t),
+            load_reference=N_ref,
+            pressure=sol.p.copy(),
+            contact_pressure=st.p_c.copy(),
+            film=st.h.copy(),
+            wear_depth=u_w.copy(),
+            wear_volume=V,
+            wear_volume_increment=V - V_before,
+            converged=True,
+            iterations=len(h.pressure),
+            linear_solves=h.pressure_solves,
+            pressure_residuals=tuple(h.pressure),
+            load_residuals=tuple(h.load),
+        )
+
+
+def _vector(name: str, value: ArrayLike | None) -> Array:
+    v = np.asarray(value, dtype=float)
+    if v.shape != (3,):
+        msg = f'{name} must have 3 components, got shape {v.shape}'
+        raise ParameterError(msg)
+    if not np.all(np.isfinite(v)):
+        msg = f'{name} = {v.tolist()}: components must be finite'
+        raise ParameterError(msg)
+    return v
