@@ -29,6 +29,11 @@ Array = NDArray[np.float64]
 
 MAX_HALVINGS = 12
 """Step halvings tried before a Newton update is given up."""
+SWITCH_MARGIN = 1e-9
+"""Relative (and, in Pa, absolute) step past the film/contact switch allowed in one update."""
+TRIAL_ITERATIONS = 25
+"""Newton iterations a line-search trial gets before its step is halved; near the solution
+Newton converges in a handful, far from it the Delta_b switch can make it cycle."""
 PRESSURE_FLOOR = 1.0
 """Pa per node: floor of the denominator of the p_t change, so a field near zero can
 converge (a relative test on a vanishing field never does)."""
@@ -85,6 +90,9 @@ class StepProblem:
         self.P, self.grid, self.u_w, self.u_t_prev = P, grid, u_w, u_t_prev
         self.n_prev, self.omega, self.dt = n_prev, omega, dt
         self.R = P.cup_radius
+        self.relax = P.algorithm == 'reference'
+        """Apply the paper's relaxation law (39); the coupled scheme takes full Newton
+        steps under the same safeguards."""
 
     def evaluate(self, p: Array, n: Array) -> LocalState:
         return local_state(
@@ -100,15 +108,29 @@ class StepProblem:
     def load(self, st: LocalState) -> Array:
         return load(self.grid, self.R, st.p_t)
 
-    def with_interior(self, p: Array, values: Array) -> Array:
+    def with_interior(self, p: Array, values: Array, st: LocalState | None = None) -> Array:
+        """``p`` with its interior replaced by ``values`` (flat), projected onto
+        ``0 <= p <= pressure_cap`` (cavitation (38) and the overflow guard).
+
+        With the current state ``st``, a node in contact moves at most just past its
+        switch point: there p_t equals the pressure ``(Delta_b - h_g - u_w) / k_d`` at which
+        the film opens, and the fluid pressure, weakly determined while h is pinned at
+        Delta_b, would otherwise jump across the switch and back. Past it, the next
+        iteration sees the film linearisation.
+        """
         out = p.copy()
         inner = values.reshape(out[1:-1, 1:-1].shape)
+        if st is not None:
+            I = (slice(1, -1), slice(1, -1))
+            switch = st.p_t[I] * (1.0 + SWITCH_MARGIN) + SWITCH_MARGIN
+            inner = np.where(st.film[I], inner, np.minimum(inner, switch))
         out[1:-1, 1:-1] = np.clip(inner, 0.0, self.P.pressure_cap)
         return out
 
 
 def solve_pressure(
-    prob: StepProblem, n: Array, p0: Array, history: History | None = None
+    prob: StepProblem, n: Array, p0: Array, history: History | None = None,
+    max_iterations: int | None = None,
 ) -> Solution:
     """Relaxed Newton (38) on the fluid pressure at fixed eccentricity ``n``.
 
@@ -125,18 +147,19 @@ def solve_pressure(
     """
     P = prob.P
     hist = history if history is not None else History()
-    lam_r = relaxation(P, float(np.linalg.norm(n)))
+    lam_r = relaxation(P, float(np.linalg.norm(n))) if prob.relax else 1.0
     lam_min = lam_r / 2.0**MAX_HALVINGS
     cap = P.pressure_cap
     p = p0
     st = prob.evaluate(p, n)
     lam = lam_r
     last = np.inf
-    for _ in range(P.max_pressure_iterations):
+    limit = max_iterations or P.max_pressure_iterations
+    for _ in range(limit):
         dp = spla.spsolve(prob.jacobian(p, st), -prob.residual(p, st))
         hist.pressure_solves += 1
         for _ in range(MAX_HALVINGS):
-            p_new = prob.with_interior(p, p[1:-1, 1:-1].ravel() + lam * dp)
+            p_new = prob.with_interior(p, p[1:-1, 1:-1].ravel() + lam * dp, st)
             st_new = prob.evaluate(p_new, n)
             if np.max(p_new) < cap and np.all(np.isfinite(st_new.coeffs.f)):
                 break
@@ -149,7 +172,7 @@ def solve_pressure(
         lam = max(lam * 0.5, lam_min) if res > last else min(lam * 2.0, lam_r)
         last = res
     msg = (
-        f'pressure Newton did not converge in {P.max_pressure_iterations} iterations at '
+        f'pressure Newton did not converge in {limit} iterations at '
         f'n = {np.array2string(n, precision=5)} (last change {hist.pressure[-1]:.3g}, '
         f'tol_p {P.tol_p:g})'
     )
@@ -159,8 +182,11 @@ def solve_pressure(
 def _try_pressure(
     prob: StepProblem, n: Array, p0: Array, hist: History
 ) -> Solution | None:
+    """A trial solve for a line search: given up after :data:`TRIAL_ITERATIONS` (or 5x
+    that with the paper's relaxation, whose convergence is linear)."""
+    limit = TRIAL_ITERATIONS * (5 if prob.relax else 1)
     try:
-        return solve_pressure(prob, n, p0, hist)
+        return solve_pressure(prob, n, p0, hist, min(limit, prob.P.max_pressure_iterations))
     except ConvergenceError:
         return None
 
