@@ -37,8 +37,6 @@ Newton converges in a handful, far from it the Delta_b switch can make it cycle.
 PRESSURE_FLOOR = 1.0
 """Pa per node: floor of the denominator of the p_t change, so a field near zero can
 converge (a relative test on a vanishing field never does)."""
-JACOBIAN_FLOOR = 1e-2
-"""Below this |n_j| the increment of eq. (42) is absolute (eps) instead of relative."""
 
 
 @dataclass
@@ -226,7 +224,10 @@ def solve_reference(
             return sol
         J_F = np.empty((3, 3))
         for j in range(3):
-            step = P.eps_jacobian * n[j] if abs(n[j]) > JACOBIAN_FLOOR else P.eps_jacobian
+            # (42) perturbs n_j by eps n_j; for a small component that increment drowns in
+            # the noise of the inner solve, so it is eps max(|n_j|, 1): the same as (42)
+            # wherever |n_j| >= 1 (the loaded direction).
+            step = P.eps_jacobian * max(abs(n[j]), 1.0) * (1.0 if n[j] >= 0 else -1.0)
             n_j = n.copy()
             n_j[j] += step
             sol_j = solve_pressure(prob, n_j, sol.p, hist)

@@ -1,0 +1,112 @@
+"""Solver behaviour: gait runs, state export/restore, failures that leave state intact."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from solver import ConvergenceError, ParameterError, Parameters, Solver, SolverState, annual_wear_rate
+from tests.solver.helpers import gait_inputs
+
+
+def test_short_gait_run_converges_and_balances_the_load() -> None:
+    P = Parameters(n_theta=21, n_phi=21)
+    N, W, dt = gait_inputs(P)
+    s = Solver(P)
+    full_film = []
+    for k in range(70):
+        r = s.step(load=N[k], omega=W[k], dt=dt)
+        assert r.converged
+        assert np.linalg.norm(r.load - N[k]) <= P.tol_N * np.linalg.norm(N[k])
+        full_film.append(r.full_film)
+    # the paper's run: full film at the start while the squeeze film carries the load,
+    # mixed lubrication for most of the cycle
+    assert full_film[0] and sum(full_film) < 0.3 * len(full_film)
+    assert r.h_min == pytest.approx(P.boundary_layer)
+    # nanometres of wear per cycle, an annual rate of mm^3 per year
+    assert 0.0 < r.wear_depth.max() < 1e-7
+    assert 0.1 < annual_wear_rate(r.wear_volume) < 100.0
+
+
+def test_state_round_trip_is_bit_identical(tmp_path) -> None:  # noqa: ANN001
+    P = Parameters(n_theta=15, n_phi=15)
+    N, W, dt = gait_inputs(P)
+    straight = Solver(P)
+    for k in range(10):
+        expected = straight.step(load=N[k], omega=W[k], dt=dt)
+    first = Solver(P)
+    for k in range(5):
+        first.step(load=N[k], omega=W[k], dt=dt)
+    np.savez(tmp_path / 'checkpoint.npz', **first.state.to_arrays())
+    with np.load(tmp_path / 'checkpoint.npz') as data:
+        state = SolverState.from_arrays(dict(data))
+    resumed = Solver(P)
+    resumed.restore(state)
+    for k in range(5, 10):
+        got = resumed.step(load=N[k], omega=W[k], dt=dt)
+    assert np.array_equal(got.eccentricity, expected.eccentricity)
+    assert np.array_equal(got.total_pressure, expected.total_pressure)
+    assert np.array_equal(got.wear_depth, expected.wear_depth)
+    assert got.wear_volume == expected.wear_volume
+
+
+def test_failed_step_leaves_the_state_exactly_as_before() -> None:
+    P = Parameters(n_theta=15, n_phi=15)
+    N, W, dt = gait_inputs(P)
+    s = Solver(P)
+    for k in range(8):
+        s.step(load=N[k], omega=W[k], dt=dt)
+    before = s.state.to_arrays()
+    s.parameters = P.replace(max_pressure_iterations=1, max_load_iterations=1)
+    with pytest.raises(ConvergenceError, match='did not converge|no descent'):
+        s.step(load=N[8] * 3.0, omega=W[8], dt=dt)
+    after = s.state.to_arrays()
+    assert all(np.array_equal(before[k], after[k]) for k in before)
+    s.parameters = P
+    r = s.step(load=N[8], omega=W[8], dt=dt)
+    assert r.converged
+
+
+@pytest.mark.parametrize(
+    ('kwargs', 'match'),
+    [
+        ({'load': [1.0, 2.0], 'omega': [0, 0, 0], 'dt': 0.01}, r'load must have 3 components'),
+        ({'load': [0, np.nan, 0], 'omega': [0, 0, 0], 'dt': 0.01}, r'load = \[0.0, nan, 0.0\]'),
+        ({'load': [0, 1, 0], 'omega': [0, np.inf, 0], 'dt': 0.01}, r'omega = .*must be finite'),
+        ({'load': [0, 1, 0], 'omega': [0, 0, 0], 'dt': 0.0}, r'dt = 0.0: must be a positive'),
+        ({'load': [0, 1, 0], 'omega': [0, 0, 0], 'dt': -1.0}, r'dt = -1.0'),
+        ({'omega': [0, 0, 0], 'dt': 0.01}, r'exactly one of load='),
+        ({'load': [0, 1, 0], 'eccentricity': [0, 1, 0], 'omega': [0, 0, 0], 'dt': 0.01}, r'exactly one'),
+    ],
+)
+def test_bad_step_input_is_rejected_and_changes_nothing(kwargs: dict, match: str) -> None:
+    s = Solver(Parameters(n_theta=9, n_phi=9))
+    before = s.state.to_arrays()
+    with pytest.raises(ParameterError, match=match):
+        s.step(**kwargs)
+    assert all(np.array_equal(before[k], s.state.to_arrays()[k]) for k in before)
+
+
+def test_restore_rejects_a_state_of_another_grid() -> None:
+    s = Solver(Parameters(n_theta=9, n_phi=9))
+    other = Solver(Parameters(n_theta=11, n_phi=11)).state
+    with pytest.raises(ParameterError, match=r'state.pressure has shape \(11, 11\), grid is \(9, 9\)'):
+        s.restore(other)
+
+
+def test_coupled_and_reference_algorithms_agree() -> None:
+    # tight load tolerance: at the paper's 1e-2 the trapped-film pockets of the mixed regime
+    # make the wear of the reference scheme depend on where its inner loop stops
+    P = Parameters(n_theta=17, n_phi=17, tol_N=1e-4)
+    N, W, dt = gait_inputs(P)
+    runs = {}
+    for algorithm in ('coupled', 'reference'):
+        s = Solver(P.replace(algorithm=algorithm))
+        runs[algorithm] = [s.step(load=N[k], omega=W[k], dt=dt) for k in range(20)]
+    solves = {a: sum(r.linear_solves for r in rs) for a, rs in runs.items()}
+    for a, b in zip(runs['coupled'], runs['reference']):
+        assert np.linalg.norm(a.eccentricity - b.eccentricity) <= 1e-3 * np.linalg.norm(b.eccentricity)
+        assert a.p_max == pytest.approx(b.p_max, rel=0.01)
+        assert a.h_min == pytest.approx(b.h_min, rel=0.02)
+    assert runs['coupled'][-1].wear_volume == pytest.approx(runs['reference'][-1].wear_volume, rel=0.01)
+    assert solves['coupled'] < solves['reference'] / 2
