@@ -1,0 +1,200 @@
+"""rosbag2 (MCAP) directories: input bags from gait cycles, reading samples, inspection.
+
+Input bags hold ``/hip/wrench`` (``geometry_msgs/msg/WrenchStamped``, force of the head on the
+cup, N, hip frame) and ``/hip/twist`` (``geometry_msgs/msg/TwistStamped``, angular = omega_hip,
+rad/s), one pair per solver step with equal header stamps.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hip_mehl_ros.convert import Sample, bag_input_messages, sample_from_messages, stamp_ns
+from hip_mehl_ros.errors import HipMehlError
+from hip_mehl_ros.typestore import typestore
+from solver.gait import GaitCycle
+from solver.gait.cycle import default_data_dir
+
+WRENCH_TOPIC = '/hip/wrench'
+TWIST_TOPIC = '/hip/twist'
+WRENCH_TYPE = 'geometry_msgs/msg/WrenchStamped'
+TWIST_TYPE = 'geometry_msgs/msg/TwistStamped'
+
+
+def open_writer(path: Path) -> Any:
+    """A rosbags MCAP writer for ``path`` (which must not exist), opened."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    if path.exists():
+        msg = f'{path} exists already; choose another --out'
+        raise HipMehlError(msg)
+    writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
+    writer.open()
+    return writer
+
+
+def write_input_bag(cycle: GaitCycle, out: str | Path, start_ns: int = 0) -> Path:
+    """Write ``cycle`` as an input bag directory; returns its path.
+
+    Provenance goes into the bag's ``custom_data`` (metadata.yaml) and, with the licence
+    text of third-party data, into ``ATTRIBUTION.md`` beside the data.
+    """
+    out = Path(out)
+    store = typestore()
+    writer = open_writer(out)
+    try:
+        cw = writer.add_connection(WRENCH_TOPIC, WRENCH_TYPE, typestore=store)
+        ct = writer.add_connection(TWIST_TOPIC, TWIST_TYPE, typestore=store)
+        for t, F, W in zip(cycle.time, cycle.load, cycle.omega):
+            ns = start_ns + round(float(t) * 1e9)
+            wrench, twist = bag_input_messages(Sample(ns, F, W), store)
+            writer.write(cw, ns, store.serialize_cdr(wrench, WRENCH_TYPE))
+            writer.write(ct, ns, store.serialize_cdr(twist, TWIST_TYPE))
+        for key, value in cycle.metadata().items():
+            writer.set_custom_data(f'hip_mehl.{key}', value)
+    except BaseException:
+        writer.close()
+        raise
+    writer.close()
+    _attribution(cycle, out)
+    return out
+
+
+def _attribution(cycle: GaitCycle, out: Path) -> None:
+    lines = [
+        f'# Data of this bag\n\nSource: {cycle.source}\n\n{cycle.description}\n\nLicence: {cycle.licence}\n',
+        '\nTopics: /hip/wrench (force of the head on the cup, N, hip frame: x anterior, '
+        'y proximal, z lateral), /hip/twist (angular = omega_hip, rad/s).\n',
+    ]
+    provenance = default_data_dir() / 'PROVENANCE.md'
+    if cycle.source.startswith('opensim') and provenance.is_file():
+        lines.append('\n---\n\n' + provenance.read_text())
+    elif cycle.source.startswith('opensim'):
+        lines.append('\nOpenSim example data, CC BY 3.0: credit OpenSim / Stanford NMBL (Delp et al. 2007).\n')
+    (out / 'ATTRIBUTION.md').write_text(''.join(lines))
+
+
+def _reader(path: str | Path) -> Any:
+    from rosbags.highlevel import AnyReader
+
+    path = Path(path)
+    if not (path / 'metadata.yaml').is_file():
+        msg = f'{path}: not a rosbag2 directory (no metadata.yaml)'
+        raise HipMehlError(msg)
+    return AnyReader([path], default_typestore=typestore())
+
+
+def read_samples(path: str | Path) -> list[Sample]:
+    """The input samples of a bag, paired by header stamp, in stamp order.
+
+    A wrench without a twist of the same stamp (or the reverse) raises
+    :class:`HipMehlError` naming the stamp.
+    """
+    wrenches: dict[int, Any] = {}
+    twists: dict[int, Any] = {}
+    with _reader(path) as reader:
+        conns = [c for c in reader.connections if c.topic in (WRENCH_TOPIC, TWIST_TOPIC)]
+        if {c.topic for c in conns} != {WRENCH_TOPIC, TWIST_TOPIC}:
+            msg = f'{path}: needs topics {WRENCH_TOPIC} and {TWIST_TOPIC}'
+            raise HipMehlError(msg)
+        for conn, _, raw in reader.messages(connections=conns):
+            m = reader.deserialize(raw, conn.msgtype)
+            (wrenches if conn.topic == WRENCH_TOPIC else twists)[stamp_ns(m.header.stamp)] = m
+    unpaired = sorted(set(wrenches) ^ set(twists))
+    if unpaired:
+        msg = f'{path}: wrench and twist stamps do not pair, first unpaired stamp {unpaired[0]} ns'
+        raise HipMehlError(msg)
+    return [sample_from_messages(wrenches[k], twists[k]) for k in sorted(wrenches)]
+
+
+def custom_data(path: str | Path) -> dict[str, str]:
+    """The ``custom_data`` of a bag's metadata.yaml."""
+    import yaml
+
+    meta = yaml.safe_load((Path(path) / 'metadata.yaml').read_text())
+    return dict(meta.get('rosbag2_bagfile_information', {}).get('custom_data') or {})
+
+
+def info(path: str | Path) -> dict[str, Any]:
+    """Topics, types, counts and time range of a bag (what ``ros2 bag info`` shows)."""
+    with _reader(path) as reader:
+        topics = {
+            c.topic: {'type': c.msgtype, 'count': c.msgcount} for c in reader.connections
+        }
+        start, end = reader.start_time, reader.end_time
+        files = sorted(p.name for p in Path(path).glob('*.mcap'))
+        count = reader.message_count
+    return {
+        'path': str(path),
+        'files': files,
+        'storage': 'mcap',
+        'messages': count,
+        'start_ns': start,
+        'end_ns': end,
+        'duration_s': (end - start) / 1e9 if count else 0.0,
+        'topics': topics,
+        'custom_data': custom_data(path),
+    }
+
+
+def format_info(data: dict[str, Any]) -> str:
+    """Human-readable :func:`info`."""
+    out = [
+        f"Files:        {', '.join(data['files'])}",
+        'Storage id:   mcap',
+        f"Duration:     {data['duration_s']:.6f} s",
+        f"Start:        {data['start_ns'] / 1e9:.9f} s",
+        f"End:          {data['end_ns'] / 1e9:.9f} s",
+        f"Messages:     {data['messages']}",
+        'Topic information:',
+    ]
+    width = max((len(t) for t in data['topics']), default=0)
+    for topic, t in sorted(data['topics'].items()):
+        out.append(f"  {topic:<{width}}  {t['type']:<40} {t['count']:>7} msgs")
+    if data['custom_data']:
+        out.append('Custom data:')
+        out.extend(f'  {k}: {v}' for k, v in sorted(data['custom_data'].items()))
+    return '\n'.join(out)
+
+
+def echo(path: str | Path, topic: str, limit: int | None = None) -> Iterator[tuple[int, dict[str, Any]]]:
+    """``(log time ns, message as plain data)`` of one topic, in order."""
+    with _reader(path) as reader:
+        conns = [c for c in reader.connections if c.topic == topic]
+        if not conns:
+            names = ', '.join(sorted({c.topic for c in reader.connections}))
+            msg = f'{path}: no topic {topic!r} (topics: {names})'
+            raise HipMehlError(msg)
+        for k, (conn, t, raw) in enumerate(reader.messages(connections=conns)):
+            if limit is not None and k >= limit:
+                return
+            yield t, to_plain(reader.deserialize(raw, conn.msgtype))
+
+
+def to_plain(m: Any) -> Any:
+    """A rosbags message -> nested dicts, lists and numbers (for printing as JSON/YAML)."""
+    if hasattr(m, '__dataclass_fields__'):
+        return {k: to_plain(getattr(m, k)) for k in m.__dataclass_fields__ if k != '__msgtype__'}
+    if isinstance(m, np.ndarray):
+        return m.tolist()
+    if isinstance(m, (list, tuple)):
+        return [to_plain(x) for x in m]
+    if isinstance(m, (np.floating, np.integer)):
+        return m.item()
+    return m
+
+
+def dumps(data: Any) -> str:
+    """JSON text of plain data (NaN kept as NaN)."""
+    return json.dumps(data, indent=1, allow_nan=True)
+
+
+def copy_bag(src: str | Path, dst: str | Path) -> None:
+    """Copy a bag directory."""
+    shutil.copytree(src, dst)

@@ -1,0 +1,227 @@
+"""``hip-mehl``: make-bag, replay, node, bag info|echo, bridge."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import sys
+from pathlib import Path
+from typing import Any
+
+from hip_mehl_ros.env import ensure_ros_environment
+from hip_mehl_ros.errors import HipMehlError
+from solver import ALGORITHMS, SolverError
+from solver.gait import SOURCES
+
+
+def _grid(text: str) -> tuple[int, int]:
+    try:
+        a, b = (int(x) for x in text.lower().split('x'))
+    except ValueError:
+        msg = f'grid must look like 100x100, got {text!r}'
+        raise argparse.ArgumentTypeError(msg) from None
+    return a, b
+
+
+def _params(values: list[str]) -> dict[str, Any]:
+    """``name=value`` pairs; values parsed as JSON where they can be (numbers, true)."""
+    out: dict[str, Any] = {}
+    for item in values:
+        name, sep, raw = item.partition('=')
+        if not sep:
+            msg = f'--param expects name=value, got {item!r}'
+            raise HipMehlError(msg)
+        try:
+            out[name] = json.loads(raw)
+        except json.JSONDecodeError:
+            out[name] = raw
+        if isinstance(out[name], int) and name not in ('n_theta', 'n_phi', 'qos_depth', 'max_pressure_iterations', 'max_load_iterations'):
+            out[name] = float(out[name])
+    return out
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog='hip-mehl', description=__doc__)
+    sub = p.add_subparsers(dest='command', required=True)
+
+    mb = sub.add_parser('make-bag', help='write an input bag from gait data')
+    mb.add_argument('--source', choices=SOURCES, default='opensim-subject01')
+    mb.add_argument('--cycles', type=int, default=1)
+    mb.add_argument('--rate', type=int, default=70, help='samples per cycle (default 70, the paper)')
+    mb.add_argument('--period', type=float, default=None, help='cycle period, s')
+    mb.add_argument('--side', choices=('right', 'left'), default='right')
+    mb.add_argument('--load', choices=('subject01', 'iso14242'), default='subject01',
+                    help='load paired with opensim-normal')
+    mb.add_argument('--csv', type=Path, help='the user file for --source csv')
+    mb.add_argument('--columns', default='', help='quantity=column,... for --source csv')
+    mb.add_argument('--load-unit', choices=('N', '%BW'), default='N')
+    mb.add_argument('--body-weight', type=float, default=None, help='N, with --load-unit %%BW')
+    mb.add_argument('--angle-unit', choices=('deg', 'rad'), default='deg')
+    mb.add_argument('--time-unit', choices=('s', 'ms'), default='s')
+    mb.add_argument('--axes', default='x,y,z', help='hip axes from file axes, e.g. -z,x,y')
+    mb.add_argument('--out', type=Path, default=None)
+
+    rp = sub.add_parser('replay', help='replay a bag through the node and record the results')
+    rp.add_argument('bag', type=Path)
+    rp.add_argument('--out', type=Path, default=None, help='results dir (default results/<bag>-<time>)')
+    rp.add_argument('--grid', type=_grid, default=None, help='n_theta x n_phi, e.g. 100x100')
+    rp.add_argument('--algorithm', choices=ALGORITHMS, default=None)
+    rp.add_argument('--param', action='append', default=[], metavar='NAME=VALUE',
+                    help='any node or solver parameter, repeatable')
+    rp.add_argument('--quiet', action='store_true', help='no progress lines')
+
+    nd = sub.add_parser('node', help='run the node alone, for live data')
+    nd.add_argument('--param', action='append', default=[], metavar='NAME=VALUE')
+    nd.add_argument('--record', type=Path, default=None, help='also record inputs and outputs here')
+
+    bg = sub.add_parser('bag', help='inspect a bag')
+    bsub = bg.add_subparsers(dest='bag_command', required=True)
+    bi = bsub.add_parser('info', help='topics, types, counts, time range, metadata')
+    bi.add_argument('bag', type=Path)
+    bi.add_argument('--json', action='store_true')
+    be = bsub.add_parser('echo', help='messages of one topic')
+    be.add_argument('bag', type=Path)
+    be.add_argument('topic')
+    be.add_argument('-n', '--limit', type=int, default=None)
+
+    br = sub.add_parser('bridge', help='publish an implant data stream (CSV lines) as topics')
+    br.add_argument('file', nargs='?', type=Path, help='replay a file at its own timestamps (default: stdin)')
+    br.add_argument('--speed', type=float, default=1.0, help='file replay speed; 0 = as fast as possible')
+    br.add_argument('--epoch', type=float, default=0.0, help='seconds added to the stream time for stamps')
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return _run(args)
+    except (HipMehlError, SolverError) as exc:
+        print(f'hip-mehl {args.command}: {exc}', file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f'hip-mehl {args.command}: interrupted', file=sys.stderr)
+        return 130
+
+
+def _run(args: argparse.Namespace) -> int:
+    ensure_ros_environment()
+    if args.command == 'make-bag':
+        return _make_bag(args)
+    if args.command == 'replay':
+        from hip_mehl_ros.replay import replay
+
+        overrides = _params(args.param)
+        if args.grid:
+            overrides['n_theta'], overrides['n_phi'] = args.grid
+        if args.algorithm:
+            overrides['algorithm'] = args.algorithm
+        signal.signal(signal.SIGTERM, _sigterm)
+        summary = replay(args.bag, out=args.out, overrides=overrides,
+                         progress=None if args.quiet else sys.stderr)
+        print(summary.text())
+        return 0
+    if args.command == 'node':
+        return _node(args)
+    if args.command == 'bag':
+        from hip_mehl_ros import bags
+
+        if args.bag_command == 'info':
+            data = bags.info(args.bag)
+            print(json.dumps(data, indent=1) if args.json else bags.format_info(data))
+        else:
+            for t, m in bags.echo(args.bag, args.topic, args.limit):
+                print(f'--- {t / 1e9:.9f}\n{bags.dumps(m)}')
+        return 0
+    return _bridge(args)
+
+
+def _sigterm(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt
+
+
+def _make_bag(args: argparse.Namespace) -> int:
+    from hip_mehl_ros.bags import write_input_bag
+    from solver.gait import make_cycle
+
+    options = None
+    if args.source == 'csv':
+        columns = dict(item.split('=', 1) for item in args.columns.split(',') if item)
+        options = {'columns': columns, 'load_unit': args.load_unit, 'body_weight': args.body_weight,
+                   'angle_unit': args.angle_unit, 'time_unit': args.time_unit, 'axes': args.axes}
+    cycle = make_cycle(args.source, samples_per_cycle=args.rate, cycles=args.cycles, period=args.period,
+                       side=args.side, load=args.load, csv_path=args.csv, csv_options=options)
+    out = args.out or Path('bags') / f'{args.source}-{args.cycles}cycle{"s" if args.cycles > 1 else ""}'
+    write_input_bag(cycle, out)
+    skipped = int(cycle.extra.get('skipped_lines', '0'))
+    print(f'wrote {out}: {cycle.time.size} samples, {args.cycles} cycle(s) of {cycle.period:.4f} s'
+          + (f', {skipped} malformed line(s) skipped' if skipped else ''))
+    return 0
+
+
+def _node(args: argparse.Namespace) -> int:
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+
+    from hip_mehl_ros.node import OUTPUT_TOPICS, MehlNode, latched, reliable
+    from hip_mehl_ros.recorder import Recorder
+
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    nodes: list[Any] = []
+    recorder = None
+    signal.signal(signal.SIGTERM, _sigterm)
+    try:
+        node = MehlNode(context=context, parameter_overrides=[Parameter(k, value=v) for k, v in _params(args.param).items()])
+        nodes.append(node)
+        if args.record:
+            depth = int(node.get_parameter('qos_depth').value)
+            topics = {'/hip/wrench': ('geometry_msgs/msg/WrenchStamped', reliable(depth)),
+                      '/hip/twist': ('geometry_msgs/msg/TwistStamped', reliable(depth))}
+            topics.update({t: (k, latched() if t.endswith('config') else reliable(depth)) for t, k in OUTPUT_TOPICS.items()})
+            recorder = Recorder(args.record, topics, context=context,
+                                custom_data={'hip_mehl.config': json.dumps(node.config(), sort_keys=True)})
+            nodes.append(recorder)
+        executor = SingleThreadedExecutor(context=context)
+        for n in nodes:
+            executor.add_node(n)
+        print('hip-mehl node: waiting for /hip/wrench and /hip/twist (Ctrl-C to stop)', file=sys.stderr)
+        try:
+            executor.spin()
+        except KeyboardInterrupt:
+            pass
+        print(f'hip-mehl node: {node.steps} steps, {node.failures} failed', file=sys.stderr)
+    finally:
+        if recorder is not None:
+            recorder.close()
+        for n in nodes:
+            n.destroy_node()
+        rclpy.try_shutdown(context=context)
+    return 0
+
+
+def _bridge(args: argparse.Namespace) -> int:
+    import rclpy
+
+    from hip_mehl_ros.bridge import run_bridge
+
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        if args.file:
+            try:
+                stream = args.file.open()
+            except OSError as exc:
+                msg = f'{args.file}: cannot read ({exc.strerror})'
+                raise HipMehlError(msg) from None
+            with stream:
+                report = run_bridge(stream, source=str(args.file), context=context, realtime=True,
+                                    speed=args.speed, epoch_ns=round(args.epoch * 1e9))
+        else:
+            report = run_bridge(sys.stdin, source='<stdin>', context=context, epoch_ns=round(args.epoch * 1e9))
+    finally:
+        rclpy.try_shutdown(context=context)
+    print(f'hip-mehl bridge: published {report.published} samples, skipped {len(report.skipped)} malformed line(s)',
+          file=sys.stderr)
+    return 0

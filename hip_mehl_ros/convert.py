@@ -1,0 +1,245 @@
+"""The ROS boundary: messages <-> numpy arrays, for live (rclpy) and bag (rosbags) messages.
+
+Reading works on both kinds by attribute access; building uses the classes of one kind.
+Large float64[] fields are filled from ``array.array('d', a.tobytes())`` (about 100x faster
+than assigning an ndarray to an rclpy field) and read back with ``np.frombuffer``.
+"""
+
+from __future__ import annotations
+
+import array
+import math
+from typing import Any, NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hip_mehl_ros.errors import HipMehlError
+from solver import StepResult
+
+Array = NDArray[np.float64]
+
+HIP_FRAME = 'hip'
+CUP_FRAME = 'cup'
+
+
+class Sample(NamedTuple):
+    """One input sample: hip-frame load and angular velocity at a header stamp."""
+
+    stamp_ns: int
+    force: Array
+    """(3,) N, hip frame."""
+    omega: Array
+    """(3,) rad/s, hip frame."""
+
+
+def message_class(kind: str) -> Any:
+    """The rclpy class of ``'pkg/msg/Name'``."""
+    import importlib
+
+    pkg, _, name = kind.split('/')
+    try:
+        return getattr(importlib.import_module(f'{pkg}.msg'), name)
+    except (ImportError, AttributeError):
+        msg = f'message type {kind} is not available (is {pkg} built and installed?)'
+        raise HipMehlError(msg) from None
+
+
+def stamp_ns(stamp: Any) -> int:
+    """``builtin_interfaces/Time`` -> integer nanoseconds."""
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def split_ns(ns: int) -> tuple[int, int]:
+    """Integer nanoseconds -> (sec, nanosec)."""
+    return ns // 1_000_000_000, ns % 1_000_000_000
+
+
+def _vec(v: Any) -> Array:
+    return np.array([v.x, v.y, v.z], dtype=float)
+
+
+def sample_from_messages(wrench: Any, twist: Any) -> Sample:
+    """A paired ``WrenchStamped`` and ``TwistStamped`` -> :class:`Sample`.
+
+    Raises :class:`HipMehlError` for a non-finite component (naming the topic field).
+    """
+    force = _vec(wrench.wrench.force)
+    omega = _vec(twist.twist.angular)
+    for name, v in (('wrench.force', force), ('twist.angular', omega)):
+        if not np.all(np.isfinite(v)):
+            msg = f'{name} = {v.tolist()} at stamp {stamp_ns(wrench.header.stamp)} ns is not finite'
+            raise HipMehlError(msg)
+    return Sample(stamp_ns(wrench.header.stamp), force, omega)
+
+
+def floats(values: Array) -> array.array:
+    """float64 array -> ``array.array('d')`` for a float64[] field."""
+    return array.array('d', np.ascontiguousarray(values, dtype=np.float64).tobytes())
+
+
+def field_array(values: Any, shape: tuple[int, int] | None = None) -> Array:
+    """float64[] field of either message kind -> ndarray (optionally reshaped)."""
+    a = np.frombuffer(values, dtype=np.float64) if isinstance(values, array.array) else np.asarray(values, dtype=float)
+    if shape is not None:
+        if a.size != shape[0] * shape[1]:
+            msg = f'field has {a.size} values, grid {shape[0]} x {shape[1]} needs {shape[0] * shape[1]}'
+            raise HipMehlError(msg)
+        a = a.reshape(shape)
+    return a
+
+
+# --- live messages (rclpy) --------------------------------------------------------------
+
+
+def _header(msg: Any, ns: int, frame: str) -> None:
+    msg.header.stamp.sec, msg.header.stamp.nanosec = split_ns(ns)
+    msg.header.frame_id = frame
+
+
+def _set_vec(target: Any, v: Array) -> None:
+    target.x, target.y, target.z = (float(x) for x in v)
+
+
+def input_messages(sample: Sample) -> tuple[Any, Any]:
+    """:class:`Sample` -> rclpy ``(WrenchStamped, TwistStamped)`` in the hip frame."""
+    from geometry_msgs.msg import TwistStamped, WrenchStamped
+
+    w, t = WrenchStamped(), TwistStamped()
+    _header(w, sample.stamp_ns, HIP_FRAME)
+    _header(t, sample.stamp_ns, HIP_FRAME)
+    _set_vec(w.wrench.force, sample.force)
+    _set_vec(t.twist.angular, sample.omega)
+    return w, t
+
+
+def eccentricity_message(ns: int, n: Array) -> Any:
+    """``geometry_msgs/Vector3Stamped`` of the dimensionless eccentricity, cup frame."""
+    from geometry_msgs.msg import Vector3Stamped
+
+    m = Vector3Stamped()
+    _header(m, ns, CUP_FRAME)
+    _set_vec(m.vector, n)
+    return m
+
+
+def pressure_message(ns: int, r: StepResult, theta: Array, phi: Array, cup_radius: float) -> Any:
+    """``hip_mehl_msgs/PressureGrid`` of one step."""
+    from hip_mehl_msgs.msg import PressureGrid
+
+    m = PressureGrid()
+    _header(m, ns, CUP_FRAME)
+    m.n_theta, m.n_phi = int(theta.size), int(phi.size)
+    m.theta_min, m.theta_max = float(theta[0]), float(theta[-1])
+    m.phi_min, m.phi_max = float(phi[0]), float(phi[-1])
+    m.cup_radius = float(cup_radius)
+    m.pressure = floats(r.pressure)
+    m.contact_pressure = floats(r.contact_pressure)
+    m.film_thickness = floats(r.film)
+    return m
+
+
+def wear_message(ns: int, r: StepResult, annual_rate: float) -> Any:
+    """``hip_mehl_msgs/Wear`` of one step (annual rate in mm^3/year)."""
+    from hip_mehl_msgs.msg import Wear
+
+    m = Wear()
+    _header(m, ns, CUP_FRAME)
+    m.volume = float(r.wear_volume)
+    m.volume_increment = float(r.wear_volume_increment)
+    m.annual_rate = float(annual_rate)
+    m.max_depth = float(np.max(r.wear_depth))
+    m.n_theta, m.n_phi = (int(x) for x in r.wear_depth.shape)
+    m.depth = floats(r.wear_depth)
+    return m
+
+
+def state_message(
+    ns: int,
+    *,
+    load_reference: Array,
+    omega: Array,
+    dt: float,
+    step_time: float,
+    result: StepResult | None = None,
+    error: str = '',
+    eccentricity: Array | None = None,
+) -> Any:
+    """``hip_mehl_msgs/State`` of a converged step (``result``) or a failed one (``error``)."""
+    from hip_mehl_msgs.msg import State
+
+    m = State()
+    _header(m, ns, CUP_FRAME)
+    _set_vec(m.load_reference, load_reference)
+    _set_vec(m.omega, omega)
+    m.dt, m.step_time = float(dt), float(step_time)
+    if result is not None:
+        _set_vec(m.eccentricity, result.eccentricity)
+        _set_vec(m.load, result.load)
+        m.p_max, m.h_min = result.p_max, result.h_min
+        m.regime = State.REGIME_FULL_FILM if result.full_film else State.REGIME_MIXED
+        m.iterations, m.linear_solves = result.iterations, result.linear_solves
+        m.pressure_residuals = floats(np.array(result.pressure_residuals))
+        m.load_residuals = floats(np.array(result.load_residuals))
+        m.converged = True
+    else:
+        _set_vec(m.eccentricity, eccentricity if eccentricity is not None else np.zeros(3))
+        _set_vec(m.load, np.full(3, math.nan))
+        m.p_max = m.h_min = math.nan
+        m.converged = False
+        m.error = error
+    return m
+
+
+def diagnostics_message(ns: int, name: str, level: int, message: str, values: dict[str, str]) -> Any:
+    """``diagnostic_msgs/DiagnosticArray`` with one status (level: 0 OK, 1 WARN, 2 ERROR)."""
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
+    arr = DiagnosticArray()
+    arr.header.stamp.sec, arr.header.stamp.nanosec = split_ns(ns)
+    status = DiagnosticStatus()
+    status.level = bytes([level])
+    status.name = name
+    status.hardware_id = 'hip-mehl'
+    status.message = message
+    status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
+    arr.status = [status]
+    return arr
+
+
+# --- reading outputs back (either kind) -------------------------------------------------
+
+
+def pressure_fields(m: Any) -> dict[str, Array]:
+    """``PressureGrid`` -> ``{'pressure', 'contact_pressure', 'film_thickness'}`` (nt, np)."""
+    shape = (int(m.n_theta), int(m.n_phi))
+    return {
+        'pressure': field_array(m.pressure, shape),
+        'contact_pressure': field_array(m.contact_pressure, shape),
+        'film_thickness': field_array(m.film_thickness, shape),
+    }
+
+
+def wear_depth(m: Any) -> Array:
+    """``Wear`` -> linear wear field (nt, np), m."""
+    return field_array(m.depth, (int(m.n_theta), int(m.n_phi)))
+
+
+# --- bag messages (rosbags) -------------------------------------------------------------
+
+
+def bag_input_messages(sample: Sample, store: Any) -> tuple[Any, Any]:
+    """:class:`Sample` -> rosbags ``(WrenchStamped, TwistStamped)`` of ``store``'s types."""
+    T = store.types
+    sec, nanosec = split_ns(sample.stamp_ns)
+
+    def header() -> Any:
+        return T['std_msgs/msg/Header'](stamp=T['builtin_interfaces/msg/Time'](sec=sec, nanosec=nanosec), frame_id=HIP_FRAME)
+
+    V = T['geometry_msgs/msg/Vector3']
+    zero = V(x=0.0, y=0.0, z=0.0)
+    f = V(*(float(x) for x in sample.force))
+    w = V(*(float(x) for x in sample.omega))
+    wrench = T['geometry_msgs/msg/WrenchStamped'](header=header(), wrench=T['geometry_msgs/msg/Wrench'](force=f, torque=zero))
+    twist = T['geometry_msgs/msg/TwistStamped'](header=header(), twist=T['geometry_msgs/msg/Twist'](linear=zero, angular=w))
+    return wrench, twist

@@ -1,0 +1,233 @@
+"""The MEHL node: one solver step per paired wrench/twist sample.
+
+Subscribes ``/hip/wrench`` and ``/hip/twist`` (hip frame), pairs them by header stamp (exact,
+or nearest within ``sync_tolerance``), takes dt from the stamps, and publishes for every
+sample, stamped with the sample's stamp: ``/mehl/state`` (also when the step fails, with
+``converged = false`` and the reason) and ``/diagnostics``; for converged steps also
+``/mehl/eccentricity``, ``/mehl/pressure`` and ``/mehl/wear``. ``/mehl/config`` (latched)
+carries the solver parameters as JSON.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections import deque
+from dataclasses import fields
+from typing import Any
+
+import numpy as np
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from hip_mehl_ros import convert
+from hip_mehl_ros.errors import HipMehlError
+from solver import Parameters, ParameterError, Solver, SolverError, hip_to_cup
+
+READ_ONLY = ('n_theta', 'n_phi', 'start', 'qos_depth', 'wrench_topic', 'twist_topic')
+"""Parameters fixed for the node's life (the grid and the subscriptions)."""
+SOLVER_FIELDS = tuple(f.name for f in fields(Parameters))
+NODE_DEFAULTS: dict[str, Any] = {
+    'wrench_topic': '/hip/wrench',
+    'twist_topic': '/hip/twist',
+    'qos_depth': 1000,
+    'sync_tolerance': 0.0,
+    'first_dt': 1.1 / 70,
+    'cycle_period': 1.1,
+}
+"""The node's own parameters: topics, QoS depth, pairing tolerance (s), dt of the first
+sample (s), and the gait period used for the annual wear projection (s)."""
+CONFIG_TOPIC = '/mehl/config'
+STATE_TOPIC = '/mehl/state'
+OUTPUT_TOPICS = {
+    '/mehl/eccentricity': 'geometry_msgs/msg/Vector3Stamped',
+    '/mehl/pressure': 'hip_mehl_msgs/msg/PressureGrid',
+    '/mehl/wear': 'hip_mehl_msgs/msg/Wear',
+    STATE_TOPIC: 'hip_mehl_msgs/msg/State',
+    '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
+    CONFIG_TOPIC: 'std_msgs/msg/String',
+}
+
+
+def reliable(depth: int) -> QoSProfile:
+    """Reliable, keep-last ``depth`` (deep enough for lossless replay with flow control)."""
+    return QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
+
+
+def latched() -> QoSProfile:
+    """Reliable, transient-local depth 1: late subscribers get the last message."""
+    return QoSProfile(
+        depth=1, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    )
+
+
+class WearProjection:
+    """Annual wear rate (44): the wear of the last full cycle x 1e6 cycles/year, mm^3/year;
+    before one cycle has passed, the running rate scaled to one cycle."""
+
+    def __init__(self) -> None:
+        self._history: deque[tuple[float, float]] = deque()
+
+    def update(self, t: float, volume: float, period: float) -> float:
+        h = self._history
+        h.append((t, volume))
+        while len(h) > 2 and h[1][0] <= t - period:
+            h.popleft()
+        t0, v0 = h[0]
+        if t - t0 <= 0:
+            return math.nan
+        if t - t0 >= period and len(h) > 1:
+            (ta, va), (tb, vb) = h[0], h[1]
+            v_start = va + (vb - va) * (t - period - ta) / (tb - ta) if tb > ta else va
+            return (volume - v_start) * 1e6 * 1e9
+        return (volume - v0) / (t - t0) * period * 1e6 * 1e9
+
+
+class MehlNode(Node):
+    """rclpy node around :class:`solver.Solver`."""
+
+    def __init__(self, *, context: Any = None, parameter_overrides: list[Any] | None = None,
+                 name: str = 'hip_mehl') -> None:
+        super().__init__(name, context=context, parameter_overrides=parameter_overrides or [])
+        defaults = Parameters().to_dict()
+        for key, value in {**defaults, **NODE_DEFAULTS}.items():
+            self.declare_parameter(key, value, ParameterDescriptor(read_only=key in READ_ONLY))
+        try:
+            self.solver = Solver(self._solver_parameters({}))
+        except ParameterError as exc:
+            msg = f'invalid node parameters: {exc}'
+            raise HipMehlError(msg) from None
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        depth = int(self.get_parameter('qos_depth').value)
+        self._wrenches: dict[int, Any] = {}
+        self._twists: dict[int, Any] = {}
+        self._last_ns: int | None = None
+        self._wear = WearProjection()
+        self.steps = 0
+        self.failures = 0
+        self.create_subscription(self._msg('geometry_msgs/msg/WrenchStamped'), self.get_parameter('wrench_topic').value, self._on_wrench, reliable(depth))
+        self.create_subscription(self._msg('geometry_msgs/msg/TwistStamped'), self.get_parameter('twist_topic').value, self._on_twist, reliable(depth))
+        self._pub = {
+            topic: self.create_publisher(self._msg(kind), topic, latched() if topic == CONFIG_TOPIC else reliable(depth))
+            for topic, kind in OUTPUT_TOPICS.items()
+        }
+        self._publish_config()
+
+    @staticmethod
+    def _msg(kind: str) -> Any:
+        return convert.message_class(kind)
+
+    # --- parameters ------------------------------------------------------------------
+
+    def _solver_parameters(self, changes: dict[str, Any]) -> Parameters:
+        values = {k: self.get_parameter(k).value for k in SOLVER_FIELDS}
+        values.update({k: v for k, v in changes.items() if k in SOLVER_FIELDS})
+        return Parameters(**values)
+
+    def _on_set_parameters(self, params: list[Any]) -> SetParametersResult:
+        changes = {p.name: p.value for p in params}
+        for name, value in changes.items():
+            if name in ('sync_tolerance', 'first_dt') and not (isinstance(value, float) and value >= 0 and math.isfinite(value)):
+                return SetParametersResult(successful=False, reason=f'{name} = {value!r}: must be a non-negative number of seconds')
+            if name == 'cycle_period' and not (isinstance(value, float) and value > 0 and math.isfinite(value)):
+                return SetParametersResult(successful=False, reason=f'cycle_period = {value!r}: must be a positive number of seconds')
+        if any(k in SOLVER_FIELDS for k in changes):
+            try:
+                new = self._solver_parameters(changes)
+            except (ParameterError, TypeError) as exc:
+                return SetParametersResult(successful=False, reason=str(exc))
+            self.solver.parameters = new
+            self._publish_config(new)
+        return SetParametersResult(successful=True)
+
+    def config(self, P: Parameters | None = None) -> dict[str, Any]:
+        """Solver and node parameters (what reproduces a run)."""
+        P = P or self.solver.parameters
+        node = {k: self.get_parameter(k).value for k in NODE_DEFAULTS}
+        return {'solver': P.to_dict(), 'node': node, 'frames': {'input': 'hip', 'output': 'cup'}}
+
+    def _publish_config(self, P: Parameters | None = None) -> None:
+        m = self._msg('std_msgs/msg/String')()
+        m.data = json.dumps(self.config(P), sort_keys=True)
+        self._pub[CONFIG_TOPIC].publish(m)
+
+    # --- input -----------------------------------------------------------------------
+
+    def _on_wrench(self, m: Any) -> None:
+        self._wrenches[convert.stamp_ns(m.header.stamp)] = m
+        self._pair()
+
+    def _on_twist(self, m: Any) -> None:
+        self._twists[convert.stamp_ns(m.header.stamp)] = m
+        self._pair()
+
+    def _pair(self) -> None:
+        tol = int(round(float(self.get_parameter('sync_tolerance').value) * 1e9))
+        while self._wrenches and self._twists:
+            pair = None
+            for ns in sorted(self._wrenches):
+                if ns in self._twists:
+                    pair = (ns, ns)
+                    break
+                if tol > 0:
+                    near = min(self._twists, key=lambda k: abs(k - ns))
+                    if abs(near - ns) <= tol:
+                        pair = (ns, near)
+                        break
+            if pair is None:
+                return
+            wrench, twist = self._wrenches.pop(pair[0]), self._twists.pop(pair[1])
+            self._drop_older_than(pair[0] - tol)
+            self.process(wrench, twist)
+
+    def _drop_older_than(self, ns: int) -> None:
+        for name, buf in (('wrench', self._wrenches), ('twist', self._twists)):
+            for k in [k for k in buf if k < ns]:
+                del buf[k]
+                self.get_logger().warning(f'unpaired {name} at stamp {k} ns dropped')
+
+    # --- one step --------------------------------------------------------------------
+
+    def process(self, wrench: Any, twist: Any) -> None:
+        """Solve the step of one paired sample and publish its answers."""
+        ns = convert.stamp_ns(wrench.header.stamp)
+        P = self.solver.parameters
+        start = time.perf_counter()
+        dt = float(self.get_parameter('first_dt').value) if self._last_ns is None else (ns - self._last_ns) / 1e9
+        N_ref = omega = np.full(3, math.nan)
+        try:
+            sample = convert.sample_from_messages(wrench, twist)
+            N_ref = hip_to_cup(sample.force, P.inclination, P.anteversion)
+            omega = hip_to_cup(sample.omega, P.inclination, P.anteversion)
+            if self._last_ns is not None and ns <= self._last_ns:
+                msg = f'stamp {ns} ns does not follow the previous sample ({self._last_ns} ns)'
+                raise HipMehlError(msg)
+            result = self.solver.step(load=N_ref, omega=omega, dt=dt)
+        except (HipMehlError, SolverError) as exc:
+            self.failures += 1
+            error = f'{type(exc).__name__}: {exc}'
+            self.get_logger().error(f'sample at {ns} ns: {error}')
+            self._pub[STATE_TOPIC].publish(convert.state_message(
+                ns, load_reference=N_ref, omega=omega, dt=dt, step_time=time.perf_counter() - start,
+                error=error, eccentricity=self.solver.state.eccentricity))
+            self._pub['/diagnostics'].publish(convert.diagnostics_message(
+                ns, 'hip_mehl: step', 2, error, {'stamp_ns': str(ns)}))
+            return
+        self._last_ns = ns
+        self.steps += 1
+        elapsed = time.perf_counter() - start
+        annual = self._wear.update(ns / 1e9, result.wear_volume, float(self.get_parameter('cycle_period').value))
+        g = self.solver.grid
+        self._pub['/mehl/eccentricity'].publish(convert.eccentricity_message(ns, result.eccentricity))
+        self._pub['/mehl/pressure'].publish(convert.pressure_message(ns, result, g.theta, g.phi, P.cup_radius))
+        self._pub['/mehl/wear'].publish(convert.wear_message(ns, result, annual))
+        self._pub[STATE_TOPIC].publish(convert.state_message(
+            ns, load_reference=N_ref, omega=omega, dt=dt, step_time=elapsed, result=result))
+        self._pub['/diagnostics'].publish(convert.diagnostics_message(
+            ns, 'hip_mehl: step', 0, 'converged', {
+                'p_max_MPa': f'{result.p_max / 1e6:.4f}', 'h_min_nm': f'{result.h_min * 1e9:.2f}',
+                'iterations': str(result.iterations), 'step_time_s': f'{elapsed:.4f}',
+                'regime': 'full-film' if result.full_film else 'mixed'}))

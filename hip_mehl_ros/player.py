@@ -1,0 +1,56 @@
+"""Play input samples to the node over real ROS topics, with flow control.
+
+At most ``window`` samples are in flight: the next pair is published only when the node has
+answered (on ``/mehl/state``) enough of the earlier ones. Together with reliable QoS deeper
+than the window, no sample is dropped however slow the solver is.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from geometry_msgs.msg import TwistStamped, WrenchStamped
+from hip_mehl_msgs.msg import State
+from rclpy.node import Node
+
+from hip_mehl_ros import convert
+from hip_mehl_ros.node import STATE_TOPIC, reliable
+
+
+class Player(Node):
+    """Publishes ``samples`` on ``/hip/wrench`` and ``/hip/twist``."""
+
+    def __init__(self, samples: Sequence[convert.Sample], *, context: Any = None,
+                 window: int = 4, depth: int = 1000) -> None:
+        super().__init__('hip_mehl_player', context=context)
+        self.samples = list(samples)
+        self.window = max(1, min(window, depth // 2))
+        self.sent = 0
+        self.answered = 0
+        self.answers: list[Any] = []
+        self._wrench = self.create_publisher(WrenchStamped, '/hip/wrench', reliable(depth))
+        self._twist = self.create_publisher(TwistStamped, '/hip/twist', reliable(depth))
+        self.create_subscription(State, STATE_TOPIC, self._on_state, reliable(depth))
+
+    @property
+    def done(self) -> bool:
+        return self.answered >= len(self.samples)
+
+    def connected(self) -> bool:
+        """True when the node subscribes to both inputs and publishes the state."""
+        return (self._wrench.get_subscription_count() > 0 and self._twist.get_subscription_count() > 0
+                and self.count_publishers(STATE_TOPIC) > 0)
+
+    def pump(self) -> None:
+        """Publish samples while fewer than ``window`` await an answer."""
+        while self.sent < len(self.samples) and self.sent - self.answered < self.window:
+            w, t = convert.input_messages(self.samples[self.sent])
+            self._wrench.publish(w)
+            self._twist.publish(t)
+            self.sent += 1
+
+    def _on_state(self, m: Any) -> None:
+        self.answered += 1
+        self.answers.append(m)
+        self.pump()

@@ -1,0 +1,75 @@
+"""Record topics into a rosbag2 MCAP directory, losslessly and without deserialising.
+
+Messages arrive serialised (``raw=True``) and are written as they are. The log time of a
+message with a header is its header stamp (read from the CDR bytes), so a results bag is
+the same whatever the wall clock did; other messages get the latest stamp seen.
+"""
+
+from __future__ import annotations
+
+import struct
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+
+from hip_mehl_ros.bags import open_writer
+from hip_mehl_ros.convert import message_class
+from hip_mehl_ros.typestore import typestore
+
+HEADERLESS = {'std_msgs/msg/String'}
+
+
+def cdr_stamp_ns(raw: bytes) -> int:
+    """Header stamp of a serialised stamped message: the first field after the 4-byte
+    encapsulation (little- or big-endian CDR), ns."""
+    endian = '<' if raw[1] in (1, 3) else '>'
+    sec, nanosec = struct.unpack_from(f'{endian}iI', raw, 4)
+    return sec * 1_000_000_000 + nanosec
+
+
+class Recorder(Node):
+    """Subscribes ``topics`` ({topic: (type, qos)}) and writes every message to ``path``."""
+
+    def __init__(self, path: str | Path, topics: dict[str, tuple[str, QoSProfile]], *,
+                 context: Any = None, custom_data: dict[str, str] | None = None) -> None:
+        super().__init__('hip_mehl_recorder', context=context)
+
+        self.path = Path(path)
+        self.counts: Counter[str] = Counter()
+        self._store = typestore()
+        self._writer = open_writer(self.path)
+        self._last_ns = 0
+        self._custom = dict(custom_data or {})
+        self._conns = {}
+        for topic, (kind, qos) in topics.items():
+            self._conns[topic] = self._writer.add_connection(topic, kind, typestore=self._store)
+            self.create_subscription(
+                message_class(kind), topic, self._callback(topic, kind), qos, raw=True)
+
+    def _callback(self, topic: str, kind: str) -> Any:
+        conn = self._conns[topic]
+        stamped = kind not in HEADERLESS
+
+        def write(raw: bytes) -> None:
+            ns = cdr_stamp_ns(raw) if stamped else self._last_ns
+            self._last_ns = max(self._last_ns, ns)
+            self._writer.write(conn, ns, bytes(raw))
+            self.counts[topic] += 1
+
+        return write
+
+    def set_custom_data(self, key: str, value: str) -> None:
+        """Store ``key: value`` in the bag's metadata (written on :meth:`close`)."""
+        self._custom[key] = value
+
+    def close(self) -> None:
+        """Write metadata and close the bag (idempotent)."""
+        if self._writer is None:
+            return
+        for key, value in self._custom.items():
+            self._writer.set_custom_data(key, value)
+        self._writer.close()
+        self._writer = None

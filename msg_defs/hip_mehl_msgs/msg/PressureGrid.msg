@@ -1,0 +1,16 @@
+# Fields of one MEHL time step on the cup's spherical grid, eq. (16) of the paper:
+# r_hat = (sin(theta) cos(phi), sin(theta) sin(phi), cos(theta)), cup frame, y = cup axis.
+# Node (i, j) sits at theta_i = theta_min + i (theta_max - theta_min) / (n_theta - 1),
+# phi_j likewise; the grid edges are the cup rim. Arrays are row-major: index i * n_phi + j.
+
+std_msgs/Header header       # stamp of the input sample this answers; frame_id "cup"
+uint32 n_theta               # nodes in theta, rim included
+uint32 n_phi                 # nodes in phi, rim included
+float64 theta_min            # rad
+float64 theta_max            # rad
+float64 phi_min              # rad
+float64 phi_max              # rad
+float64 cup_radius           # R = r + c, m
+float64[] pressure           # fluid pressure p, Pa
+float64[] contact_pressure   # contact pressure p_c, Pa (total pressure p_t = p + p_c)
+float64[] film_thickness     # film thickness h, m
