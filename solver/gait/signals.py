@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.interpolate import CubicSpline
 
 Array = NDArray[np.float64]
 
@@ -50,7 +51,9 @@ class PeriodicSignal:
         Yd = Y2 - np.outer(s, end - Y2[0])
         m = max(4 * harmonics + 2, 256)
         grid = np.arange(m) / m
-        U = np.stack([np.interp(grid, s, Yd[:, c]) for c in range(Y2.shape[1])], axis=1)
+        # cubic resampling onto a uniform grid over one period (linear interpolation would
+        # clip peaks of coarsely sampled data)
+        U = CubicSpline(s, Yd, axis=0)(grid)
         C = np.fft.rfft(U, axis=0)[: harmonics + 1] / m
         C[1:] *= 2.0
         return cls(float(t[0]), T, C)

@@ -1,0 +1,84 @@
+"""Input bags: make-bag round trips through rosbags and mcap-ros2-support; the committed
+default bags regenerate to the same messages."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hip_mehl_ros import bags
+from hip_mehl_ros.cli import main
+from hip_mehl_ros.errors import HipMehlError
+from solver.gait import make_cycle
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _mcap_messages(path: Path) -> dict[str, list]:
+    from mcap_ros2.reader import read_ros2_messages
+
+    out: dict[str, list] = {}
+    for m in read_ros2_messages(str(next(path.glob('*.mcap')))):
+        out.setdefault(m.channel.topic, []).append(m)
+    return out
+
+
+def test_make_bag_round_trip(tmp_path: Path) -> None:
+    out = tmp_path / 'iso'
+    assert main(['make-bag', '--source', 'iso14242', '--rate', '40', '--cycles', '2', '--out', str(out)]) == 0
+    cycle = make_cycle('iso14242', samples_per_cycle=40, cycles=2)
+    samples = bags.read_samples(out)
+    assert len(samples) == 80
+    assert np.allclose([s.force for s in samples], cycle.load)
+    assert np.allclose([s.omega for s in samples], cycle.omega)
+    assert [s.stamp_ns for s in samples] == [round(t * 1e9) for t in cycle.time]
+    data = bags.info(out)
+    assert data['topics'] == {'/hip/wrench': {'type': 'geometry_msgs/msg/WrenchStamped', 'count': 80},
+                              '/hip/twist': {'type': 'geometry_msgs/msg/TwistStamped', 'count': 80}}
+    assert data['custom_data']['hip_mehl.source'] == 'iso14242'
+    assert 'reconstruction' in data['custom_data']['hip_mehl.description']
+    mc = _mcap_messages(out)
+    assert len(mc['/hip/wrench']) == 80
+    first = mc['/hip/wrench'][0]
+    assert first.schema.encoding == 'ros2msg' and first.ros_msg.header.frame_id == 'hip'
+    assert first.ros_msg.wrench.force.y == pytest.approx(cycle.load[0, 1])
+    assert mc['/hip/twist'][5].ros_msg.twist.angular.z == pytest.approx(cycle.omega[5, 2])
+    assert (out / 'ATTRIBUTION.md').is_file()
+
+
+@pytest.mark.parametrize(('name', 'args'), [
+    ('subject01-1cycle', ['--source', 'opensim-subject01']),
+    ('subject01-10cycles', ['--source', 'opensim-subject01', '--cycles', '10']),
+    ('iso14242-1cycle', ['--source', 'iso14242']),
+])
+def test_default_bags_regenerate(tmp_path: Path, name: str, args: list[str]) -> None:
+    out = tmp_path / name
+    assert main(['make-bag', *args, '--out', str(out)]) == 0
+    committed = ROOT / 'bags' / name
+    a, b = bags.read_samples(out), bags.read_samples(committed)
+    assert [s.stamp_ns for s in a] == [s.stamp_ns for s in b]
+    assert np.array_equal([s.force for s in a], [s.force for s in b])
+    assert np.array_equal([s.omega for s in a], [s.omega for s in b])
+    assert bags.custom_data(out) == bags.custom_data(committed)
+    assert 'CC BY 3.0' in (committed / 'ATTRIBUTION.md').read_text() or name.startswith('iso')
+
+
+def test_unpaired_or_foreign_bags_are_refused(tmp_path: Path) -> None:
+    with pytest.raises(HipMehlError, match='not a rosbag2 directory'):
+        bags.read_samples(tmp_path)
+    with pytest.raises(HipMehlError, match="no topic '/nope'"):
+        list(bags.echo(ROOT / 'bags' / 'iso14242-1cycle', '/nope'))
+
+
+def test_bag_info_and_echo_commands(capsys: pytest.CaptureFixture[str]) -> None:
+    bag = ROOT / 'bags' / 'subject01-1cycle'
+    assert main(['bag', 'info', str(bag)]) == 0
+    text = capsys.readouterr().out
+    assert '/hip/wrench  geometry_msgs/msg/WrenchStamped' in text and '70 msgs' in text
+    assert main(['bag', 'echo', str(bag), '/hip/twist', '-n', '2']) == 0
+    text = capsys.readouterr().out
+    assert text.count('---') == 2 and '"angular"' in text
+    assert main(['bag', 'info', str(bag.parent / 'missing')]) == 2
+    assert 'not a rosbag2 directory' in capsys.readouterr().err

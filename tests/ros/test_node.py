@@ -1,0 +1,149 @@
+"""The node over real topics: answers, stamps, pairing, bad samples, parameters."""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+import numpy as np
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import TwistStamped, Vector3Stamped, WrenchStamped
+from rclpy.parameter import Parameter
+from std_msgs.msg import String
+
+from hip_mehl_msgs.msg import PressureGrid, State, Wear
+from hip_mehl_ros import convert
+from hip_mehl_ros.node import MehlNode, latched, reliable
+from solver import Parameters, hip_to_cup
+
+GRID = [Parameter('n_theta', value=11), Parameter('n_phi', value=11)]
+
+
+class Probe:
+    """Publishes inputs and collects every output of the node."""
+
+    def __init__(self, context: Any) -> None:
+        import rclpy
+
+        self.node = rclpy.create_node('probe', context=context)
+        self.wrench = self.node.create_publisher(WrenchStamped, '/hip/wrench', reliable(100))
+        self.twist = self.node.create_publisher(TwistStamped, '/hip/twist', reliable(100))
+        self.got: dict[str, list[Any]] = {}
+        for topic, kind in (('/mehl/state', State), ('/mehl/pressure', PressureGrid), ('/mehl/wear', Wear),
+                            ('/mehl/eccentricity', Vector3Stamped), ('/diagnostics', DiagnosticArray)):
+            self.got[topic] = []
+            self.node.create_subscription(kind, topic, self.got[topic].append, reliable(100))
+        self.got['/mehl/config'] = []
+        self.node.create_subscription(String, '/mehl/config', self.got['/mehl/config'].append, latched())
+
+    def send(self, ns: int, force: Any, omega: Any, twist_ns: int | None = None) -> None:
+        w, _ = convert.input_messages(convert.Sample(ns, np.asarray(force, float), np.asarray(omega, float)))
+        _, t = convert.input_messages(convert.Sample(ns if twist_ns is None else twist_ns, np.zeros(3), np.asarray(omega, float)))
+        self.wrench.publish(w)
+        self.twist.publish(t)
+
+    def connected(self) -> bool:
+        return self.wrench.get_subscription_count() > 0 and self.twist.get_subscription_count() > 0 \
+            and all(self.node.count_publishers(t) > 0 for t in self.got)
+
+
+@pytest.fixture
+def setup(context, spinner):  # noqa: ANN001, ANN201
+    node = MehlNode(context=context, parameter_overrides=list(GRID))
+    probe = Probe(context)
+    spinner.add(node, probe.node)
+    spinner.until(probe.connected)
+    return node, probe, spinner
+
+
+LOAD = [100.0, 1500.0, -400.0]
+OMEGA = [0.2, -0.3, 1.5]
+
+
+def test_every_output_answers_with_the_input_stamp(setup) -> None:  # noqa: ANN001
+    node, probe, spin = setup
+    stamps = [1_000_000_000 + k * 15_700_000 for k in range(4)]
+    for ns in stamps:
+        probe.send(ns, LOAD, OMEGA)
+    spin.until(lambda: all(len(probe.got[t]) == 4 for t in probe.got if t != '/mehl/config'))
+    for topic in ('/mehl/state', '/mehl/pressure', '/mehl/wear', '/mehl/eccentricity', '/diagnostics'):
+        assert [convert.stamp_ns(m.header.stamp) for m in probe.got[topic]] == stamps, topic
+    states = probe.got['/mehl/state']
+    assert all(s.converged for s in states)
+    # dt from the stamps, never from wall time; the first sample uses first_dt
+    assert [s.dt for s in states[1:]] == pytest.approx([0.0157] * 3)
+    assert states[0].dt == pytest.approx(node.get_parameter('first_dt').value)
+    # the load is rotated into the cup frame and balanced
+    P = node.solver.parameters
+    N = hip_to_cup(LOAD, P.inclination, P.anteversion)
+    s = states[-1]
+    assert [s.load_reference.x, s.load_reference.y, s.load_reference.z] == pytest.approx(N)
+    assert np.linalg.norm([s.load.x - N[0], s.load.y - N[1], s.load.z - N[2]]) < P.tol_N * np.linalg.norm(N)
+    wear = [w.volume for w in probe.got['/mehl/wear']]
+    assert all(b >= a for a, b in zip(wear, wear[1:])) and wear[-1] > 0
+    grid = probe.got['/mehl/pressure'][-1]
+    assert (grid.n_theta, grid.n_phi) == (11, 11) and len(grid.pressure) == 121
+    assert probe.got['/diagnostics'][-1].status[0].level == b'\x00'
+    config = json.loads(probe.got['/mehl/config'][-1].data)
+    assert config['solver']['n_theta'] == 11 and config['node']['wrench_topic'] == '/hip/wrench'
+
+
+def test_nearest_stamp_pairing_within_the_tolerance(setup) -> None:  # noqa: ANN001
+    node, probe, spin = setup
+    probe.send(2_000_000_000, LOAD, OMEGA, twist_ns=2_000_300_000)  # 0.3 ms apart
+    spin.until(lambda: node.count_subscribers('/hip/wrench') > 0)
+    for _ in range(20):
+        spin.executor.spin_once(timeout_sec=0.02)
+    assert probe.got['/mehl/state'] == []  # exact pairing: no answer yet
+    assert node.set_parameters([Parameter('sync_tolerance', value=0.001)])[0].successful
+    probe.send(2_015_700_000, LOAD, OMEGA, twist_ns=2_015_900_000)
+    spin.until(lambda: len(probe.got['/mehl/state']) == 2)
+    assert [convert.stamp_ns(m.header.stamp) for m in probe.got['/mehl/state']] == [2_000_000_000, 2_015_700_000]
+
+
+def test_a_bad_sample_is_answered_and_loses_nothing(setup) -> None:  # noqa: ANN001
+    node, probe, spin = setup
+    probe.send(1_000_000_000, LOAD, OMEGA)
+    spin.until(lambda: len(probe.got['/mehl/state']) == 1)
+    before = node.solver.state.to_arrays()
+    probe.send(1_015_700_000, [0.0, float('nan'), 0.0], OMEGA)   # broken telemetry
+    probe.send(1_000_000_000 - 5_000_000, LOAD, OMEGA)           # stamp going backwards
+    spin.until(lambda: len(probe.got['/mehl/state']) == 3)
+    bad = probe.got['/mehl/state'][1:]
+    assert not bad[0].converged and 'wrench.force' in bad[0].error and 'not finite' in bad[0].error
+    assert not bad[1].converged and 'does not follow the previous sample' in bad[1].error
+    assert probe.got['/diagnostics'][-1].status[0].level == b'\x02'
+    after = node.solver.state.to_arrays()
+    assert all(np.array_equal(before[k], after[k]) for k in before)
+    probe.send(1_031_400_000, LOAD, OMEGA)
+    spin.until(lambda: len(probe.got['/mehl/state']) == 4 and len(probe.got['/mehl/pressure']) == 2)
+    good = probe.got['/mehl/state'][-1]
+    assert good.converged and good.dt == pytest.approx(0.0314)  # from the last good sample
+    assert len(probe.got['/mehl/pressure']) == 2
+
+
+def test_parameters_are_validated_with_a_reason(context) -> None:  # noqa: ANN001
+    node = MehlNode(context=context, parameter_overrides=list(GRID))
+    try:
+        r = node.set_parameters([Parameter('n_theta', value=21)])[0]
+        assert not r.successful and 'read-only' in r.reason
+        r = node.set_parameters([Parameter('clearance', value=-1e-6)])[0]
+        assert not r.successful and 'Parameters.clearance = -1e-06: must be positive' in r.reason
+        r = node.set_parameters([Parameter('algorithm', value='fastest')])[0]
+        assert not r.successful and "algorithm = 'fastest'" in r.reason
+        r = node.set_parameters([Parameter('sync_tolerance', value=-0.5)])[0]
+        assert not r.successful and 'sync_tolerance' in r.reason
+        assert node.solver.parameters == Parameters(n_theta=11, n_phi=11)
+        assert node.set_parameters([Parameter('clearance', value=80e-6)])[0].successful
+        assert node.solver.parameters.clearance == 80e-6
+        assert all(node.has_parameter(f) for f in Parameters().to_dict())
+    finally:
+        node.destroy_node()
+
+
+def test_invalid_startup_parameters_fail_clearly(context) -> None:  # noqa: ANN001
+    from hip_mehl_ros.errors import HipMehlError
+
+    with pytest.raises(HipMehlError, match=r'invalid node parameters: Parameters.n_phi = 3'):
+        MehlNode(context=context, parameter_overrides=[Parameter('n_phi', value=3)])

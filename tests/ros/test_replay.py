@@ -1,0 +1,108 @@
+"""``hip-mehl replay`` end to end over real topics: lossless, stamped, readable."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hip_mehl_ros import bags
+from hip_mehl_ros.convert import pressure_fields, stamp_ns
+from hip_mehl_ros.replay import replay
+from solver.gait import make_cycle
+
+
+@pytest.fixture(scope='module')
+def short_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    cycle = make_cycle('opensim-subject01', samples_per_cycle=70)
+    short = cycle.__class__(**{**cycle.__dict__, 'time': cycle.time[:12], 'load': cycle.load[:12],
+                               'omega': cycle.omega[:12], 'angles': cycle.angles[:12]})
+    return bags.write_input_bag(short, tmp_path_factory.mktemp('bags') / 'short')
+
+
+@pytest.fixture(scope='module')
+def results(short_bag: Path, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, object]:
+    out = tmp_path_factory.mktemp('results') / 'run'
+    summary = replay(short_bag, out=out, overrides={'n_theta': 15, 'n_phi': 15}, progress=None, window=3)
+    return out, summary
+
+
+def test_one_answer_per_input_sample_with_its_stamp(short_bag: Path, results) -> None:  # noqa: ANN001
+    out, summary = results
+    assert summary.steps == 12 and summary.failed == 0
+    data = bags.info(out)
+    counts = {t: v['count'] for t, v in data['topics'].items()}
+    assert counts == {'/hip/wrench': 12, '/hip/twist': 12, '/mehl/state': 12, '/mehl/pressure': 12,
+                      '/mehl/wear': 12, '/mehl/eccentricity': 12, '/diagnostics': 12, '/mehl/config': 1}
+    inputs = [s.stamp_ns for s in bags.read_samples(short_bag)]
+    for topic in ('/mehl/state', '/mehl/pressure', '/mehl/wear', '/mehl/eccentricity'):
+        stamps = [stamp_ns(_attr(m, 'header').stamp) for _, m in _messages(out, topic)]
+        assert stamps == inputs, topic
+    # the inputs are recorded too: the run can be reproduced from the results bag alone
+    assert [s.stamp_ns for s in bags.read_samples(out)] == inputs
+
+
+def test_wear_is_monotone_and_the_summary_matches_the_bag(results) -> None:  # noqa: ANN001
+    out, summary = results
+    volumes = [m.volume for _, m in _messages(out, '/mehl/wear')]
+    assert all(b >= a for a, b in zip(volumes, volumes[1:])) and volumes[-1] > 0
+    assert summary.wear_volume == pytest.approx(volumes[-1], rel=1e-12)
+    p_max = max(m.p_max for _, m in _messages(out, '/mehl/state'))
+    assert summary.p_max == pytest.approx(p_max)
+    assert 0.0 < summary.full_film_fraction <= 1.0
+
+
+def test_results_bag_opens_with_both_readers_and_carries_the_config(results) -> None:  # noqa: ANN001
+    out, _ = results
+    from mcap_ros2.reader import read_ros2_messages
+
+    decoded = {}
+    for m in read_ros2_messages(str(next(out.glob('*.mcap')))):
+        decoded.setdefault(m.channel.topic, []).append(m.ros_msg)
+    grid = decoded['/mehl/pressure'][-1]
+    assert grid.n_theta == 15 and len(grid.film_thickness) == 225
+    rosbags_grid = list(_messages(out, '/mehl/pressure'))[-1][1]
+    assert np.array_equal(pressure_fields(rosbags_grid)['pressure'], np.array(grid.pressure).reshape(15, 15))
+    config = json.loads(decoded['/mehl/config'][0].data)
+    assert config['solver']['n_theta'] == 15 and config['solver']['algorithm'] == 'coupled'
+    meta = bags.custom_data(out)
+    assert json.loads(meta['hip_mehl.config']) == config
+    assert meta['hip_mehl.input.source'] == 'opensim-subject01'
+    assert 'CC BY 3.0' in meta['hip_mehl.input.licence']
+
+
+def test_replaying_the_results_reproduces_them(results, tmp_path: Path) -> None:  # noqa: ANN001
+    out, _ = results
+    config = json.loads(bags.custom_data(out)['hip_mehl.config'])
+    again = replay(out, out=tmp_path / 'again', progress=None,
+                   overrides={'n_theta': config['solver']['n_theta'], 'n_phi': config['solver']['n_phi'],
+                              'first_dt': config['node']['first_dt']})
+    a = [m.eccentricity for _, m in _messages(out, '/mehl/state')]
+    b = [m.eccentricity for _, m in _messages(tmp_path / 'again', '/mehl/state')]
+    assert [(v.x, v.y, v.z) for v in a] == [(v.x, v.y, v.z) for v in b]
+    assert again.steps == 12
+
+
+def test_existing_output_is_not_overwritten(short_bag: Path, results) -> None:  # noqa: ANN001
+    from hip_mehl_ros.errors import HipMehlError
+
+    out, _ = results
+    with pytest.raises(HipMehlError, match='exists already'):
+        replay(short_bag, out=out, overrides={'n_theta': 9, 'n_phi': 9}, progress=None)
+
+
+def _messages(path: Path, topic: str):  # noqa: ANN202
+    from rosbags.highlevel import AnyReader
+
+    from hip_mehl_ros.typestore import typestore
+
+    with AnyReader([path], default_typestore=typestore()) as reader:
+        conns = [c for c in reader.connections if c.topic == topic]
+        for conn, t, raw in reader.messages(connections=conns):
+            yield t, reader.deserialize(raw, conn.msgtype)
+
+
+def _attr(m: object, name: str) -> object:
+    return getattr(m, name)
