@@ -8,6 +8,7 @@ py=$venv/bin/python
 build=$here/build/hip_mehl_msgs
 export AMENT_PREFIX_PATH=$venv CMAKE_PREFIX_PATH=$venv
 rm -rf "$build"
+mkdir -p "$(dirname "$build")"
 cmake -S "$here/msg_defs/hip_mehl_msgs" -B "$build" -DCMAKE_INSTALL_PREFIX="$venv" \
   -DPython3_EXECUTABLE="$py" -DBUILD_TESTING=OFF -DCMAKE_BUILD_TYPE=Release > "$build.log" 2>&1 \
   || { tail -40 "$build.log"; exit 1; }
