@@ -51,7 +51,7 @@ def write_input_bag(cycle: GaitCycle, out: str | Path, start_ns: int = 0) -> Pat
     try:
         cw = writer.add_connection(WRENCH_TOPIC, WRENCH_TYPE, typestore=store)
         ct = writer.add_connection(TWIST_TOPIC, TWIST_TYPE, typestore=store)
-        for t, F, W in zip(cycle.time, cycle.load, cycle.omega):
+        for t, F, W in zip(cycle.time, cycle.load, cycle.omega, strict=False):
             ns = start_ns + round(float(t) * 1e9)
             wrench, twist = bag_input_messages(Sample(ns, F, W), store)
             writer.write(cw, ns, store.serialize_cdr(wrench, WRENCH_TYPE))
@@ -68,7 +68,8 @@ def write_input_bag(cycle: GaitCycle, out: str | Path, start_ns: int = 0) -> Pat
 
 def _attribution(cycle: GaitCycle, out: Path) -> None:
     lines = [
-        f'# Data of this bag\n\nSource: {cycle.source}\n\n{cycle.description}\n\nLicence: {cycle.licence}\n',
+        f'# Data of this bag\n\nSource: {cycle.source}\n\n{cycle.description}\n\n'
+        f'Licence: {cycle.licence}\n',
         '\nTopics: /hip/wrench (force of the head on the cup, N, hip frame: x anterior, '
         'y proximal, z lateral), /hip/twist (angular = omega_hip, rad/s).\n',
     ]
@@ -76,7 +77,10 @@ def _attribution(cycle: GaitCycle, out: Path) -> None:
     if cycle.source.startswith('opensim') and provenance.is_file():
         lines.append('\n---\n\n' + provenance.read_text())
     elif cycle.source.startswith('opensim'):
-        lines.append('\nOpenSim example data, CC BY 3.0: credit OpenSim / Stanford NMBL (Delp et al. 2007).\n')
+        lines.append(
+            '\nOpenSim example data, CC BY 3.0: credit OpenSim / Stanford NMBL '
+            '(Delp et al. 2007).\n'
+        )
     (out / 'ATTRIBUTION.md').write_text(''.join(lines))
 
 
@@ -124,9 +128,7 @@ def custom_data(path: str | Path) -> dict[str, str]:
 def info(path: str | Path) -> dict[str, Any]:
     """Topics, types, counts and time range of a bag (what ``ros2 bag info`` shows)."""
     with _reader(path) as reader:
-        topics = {
-            c.topic: {'type': c.msgtype, 'count': c.msgcount} for c in reader.connections
-        }
+        topics = {c.topic: {'type': c.msgtype, 'count': c.msgcount} for c in reader.connections}
         start, end = reader.start_time, reader.end_time
         files = sorted(p.name for p in Path(path).glob('*.mcap'))
         count = reader.message_count
@@ -146,24 +148,26 @@ def info(path: str | Path) -> dict[str, Any]:
 def format_info(data: dict[str, Any]) -> str:
     """Human-readable :func:`info`."""
     out = [
-        f"Files:        {', '.join(data['files'])}",
+        f'Files:        {", ".join(data["files"])}',
         'Storage id:   mcap',
-        f"Duration:     {data['duration_s']:.6f} s",
-        f"Start:        {data['start_ns'] / 1e9:.9f} s",
-        f"End:          {data['end_ns'] / 1e9:.9f} s",
-        f"Messages:     {data['messages']}",
+        f'Duration:     {data["duration_s"]:.6f} s',
+        f'Start:        {data["start_ns"] / 1e9:.9f} s',
+        f'End:          {data["end_ns"] / 1e9:.9f} s',
+        f'Messages:     {data["messages"]}',
         'Topic information:',
     ]
     width = max((len(t) for t in data['topics']), default=0)
     for topic, t in sorted(data['topics'].items()):
-        out.append(f"  {topic:<{width}}  {t['type']:<40} {t['count']:>7} msgs")
+        out.append(f'  {topic:<{width}}  {t["type"]:<40} {t["count"]:>7} msgs')
     if data['custom_data']:
         out.append('Custom data:')
         out.extend(f'  {k}: {v}' for k, v in sorted(data['custom_data'].items()))
     return '\n'.join(out)
 
 
-def echo(path: str | Path, topic: str, limit: int | None = None) -> Iterator[tuple[int, dict[str, Any]]]:
+def echo(
+    path: str | Path, topic: str, limit: int | None = None
+) -> Iterator[tuple[int, dict[str, Any]]]:
     """``(log time ns, message as plain data)`` of one topic, in order."""
     with _reader(path) as reader:
         conns = [c for c in reader.connections if c.topic == topic]

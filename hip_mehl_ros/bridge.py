@@ -87,9 +87,12 @@ def run_bridge(
         wp = node.create_publisher(WrenchStamped, '/hip/wrench', reliable(1000))
         tp = node.create_publisher(TwistStamped, '/hip/twist', reliable(1000))
         end = time.monotonic() + wait_for_subscribers
-        while (wp.get_subscription_count() == 0 or tp.get_subscription_count() == 0) and time.monotonic() < end:
+        while (
+            wp.get_subscription_count() == 0 or tp.get_subscription_count() == 0
+        ) and time.monotonic() < end:
             time.sleep(0.02)
-        t_first = wall_first = None
+        t_first: int | None = None
+        wall_first = 0.0
         for item in parse_lines(stream, source):
             if isinstance(item, str):
                 skipped.append(item)

@@ -36,7 +36,13 @@ def _params(values: list[str]) -> dict[str, Any]:
             out[name] = json.loads(raw)
         except json.JSONDecodeError:
             out[name] = raw
-        if isinstance(out[name], int) and name not in ('n_theta', 'n_phi', 'qos_depth', 'max_pressure_iterations', 'max_load_iterations'):
+        if isinstance(out[name], int) and name not in (
+            'n_theta',
+            'n_phi',
+            'qos_depth',
+            'max_pressure_iterations',
+            'max_load_iterations',
+        ):
             out[name] = float(out[name])
     return out
 
@@ -48,11 +54,17 @@ def build_parser() -> argparse.ArgumentParser:
     mb = sub.add_parser('make-bag', help='write an input bag from gait data')
     mb.add_argument('--source', choices=SOURCES, default='opensim-subject01')
     mb.add_argument('--cycles', type=int, default=1)
-    mb.add_argument('--rate', type=int, default=70, help='samples per cycle (default 70, the paper)')
+    mb.add_argument(
+        '--rate', type=int, default=70, help='samples per cycle (default 70, the paper)'
+    )
     mb.add_argument('--period', type=float, default=None, help='cycle period, s')
     mb.add_argument('--side', choices=('right', 'left'), default='right')
-    mb.add_argument('--load', choices=('subject01', 'iso14242'), default='subject01',
-                    help='load paired with opensim-normal')
+    mb.add_argument(
+        '--load',
+        choices=('subject01', 'iso14242'),
+        default='subject01',
+        help='load paired with opensim-normal',
+    )
     mb.add_argument('--csv', type=Path, help='the user file for --source csv')
     mb.add_argument('--columns', default='', help='quantity=column,... for --source csv')
     mb.add_argument('--load-unit', choices=('N', '%BW'), default='N')
@@ -64,11 +76,18 @@ def build_parser() -> argparse.ArgumentParser:
 
     rp = sub.add_parser('replay', help='replay a bag through the node and record the results')
     rp.add_argument('bag', type=Path)
-    rp.add_argument('--out', type=Path, default=None, help='results dir (default results/<bag>-<time>)')
+    rp.add_argument(
+        '--out', type=Path, default=None, help='results dir (default results/<bag>-<time>)'
+    )
     rp.add_argument('--grid', type=_grid, default=None, help='n_theta x n_phi, e.g. 100x100')
     rp.add_argument('--algorithm', choices=ALGORITHMS, default=None)
-    rp.add_argument('--param', action='append', default=[], metavar='NAME=VALUE',
-                    help='any node or solver parameter, repeatable')
+    rp.add_argument(
+        '--param',
+        action='append',
+        default=[],
+        metavar='NAME=VALUE',
+        help='any node or solver parameter, repeatable',
+    )
     rp.add_argument('--quiet', action='store_true', help='no progress lines')
 
     nd = sub.add_parser('node', help='run the node alone, for live data')
@@ -86,9 +105,15 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument('-n', '--limit', type=int, default=None)
 
     br = sub.add_parser('bridge', help='publish an implant data stream (CSV lines) as topics')
-    br.add_argument('file', nargs='?', type=Path, help='replay a file at its own timestamps (default: stdin)')
-    br.add_argument('--speed', type=float, default=1.0, help='file replay speed; 0 = as fast as possible')
-    br.add_argument('--epoch', type=float, default=0.0, help='seconds added to the stream time for stamps')
+    br.add_argument(
+        'file', nargs='?', type=Path, help='replay a file at its own timestamps (default: stdin)'
+    )
+    br.add_argument(
+        '--speed', type=float, default=1.0, help='file replay speed; 0 = as fast as possible'
+    )
+    br.add_argument(
+        '--epoch', type=float, default=0.0, help='seconds added to the stream time for stamps'
+    )
     return p
 
 
@@ -117,8 +142,9 @@ def _run(args: argparse.Namespace) -> int:
         if args.algorithm:
             overrides['algorithm'] = args.algorithm
         signal.signal(signal.SIGTERM, _sigterm)
-        summary = replay(args.bag, out=args.out, overrides=overrides,
-                         progress=None if args.quiet else sys.stderr)
+        summary = replay(
+            args.bag, out=args.out, overrides=overrides, progress=None if args.quiet else sys.stderr
+        )
         print(summary.text())
         return 0
     if args.command == 'node':
@@ -147,15 +173,34 @@ def _make_bag(args: argparse.Namespace) -> int:
     options = None
     if args.source == 'csv':
         columns = dict(item.split('=', 1) for item in args.columns.split(',') if item)
-        options = {'columns': columns, 'load_unit': args.load_unit, 'body_weight': args.body_weight,
-                   'angle_unit': args.angle_unit, 'time_unit': args.time_unit, 'axes': args.axes}
-    cycle = make_cycle(args.source, samples_per_cycle=args.rate, cycles=args.cycles, period=args.period,
-                       side=args.side, load=args.load, csv_path=args.csv, csv_options=options)
-    out = args.out or Path('bags') / f'{args.source}-{args.cycles}cycle{"s" if args.cycles > 1 else ""}'
+        options = {
+            'columns': columns,
+            'load_unit': args.load_unit,
+            'body_weight': args.body_weight,
+            'angle_unit': args.angle_unit,
+            'time_unit': args.time_unit,
+            'axes': args.axes,
+        }
+    cycle = make_cycle(
+        args.source,
+        samples_per_cycle=args.rate,
+        cycles=args.cycles,
+        period=args.period,
+        side=args.side,
+        load=args.load,
+        csv_path=args.csv,
+        csv_options=options,
+    )
+    out = (
+        args.out
+        or Path('bags') / f'{args.source}-{args.cycles}cycle{"s" if args.cycles > 1 else ""}'
+    )
     write_input_bag(cycle, out)
     skipped = int(cycle.extra.get('skipped_lines', '0'))
-    print(f'wrote {out}: {cycle.time.size} samples, {args.cycles} cycle(s) of {cycle.period:.4f} s'
-          + (f', {skipped} malformed line(s) skipped' if skipped else ''))
+    print(
+        f'wrote {out}: {cycle.time.size} samples, {args.cycles} cycle(s) of {cycle.period:.4f} s'
+        + (f', {skipped} malformed line(s) skipped' if skipped else '')
+    )
     return 0
 
 
@@ -173,20 +218,37 @@ def _node(args: argparse.Namespace) -> int:
     recorder = None
     signal.signal(signal.SIGTERM, _sigterm)
     try:
-        node = MehlNode(context=context, parameter_overrides=[Parameter(k, value=v) for k, v in _params(args.param).items()])
+        node = MehlNode(
+            context=context,
+            parameter_overrides=[Parameter(k, value=v) for k, v in _params(args.param).items()],
+        )
         nodes.append(node)
         if args.record:
             depth = int(node.get_parameter('qos_depth').value)
-            topics = {'/hip/wrench': ('geometry_msgs/msg/WrenchStamped', reliable(depth)),
-                      '/hip/twist': ('geometry_msgs/msg/TwistStamped', reliable(depth))}
-            topics.update({t: (k, latched() if t.endswith('config') else reliable(depth)) for t, k in OUTPUT_TOPICS.items()})
-            recorder = Recorder(args.record, topics, context=context,
-                                custom_data={'hip_mehl.config': json.dumps(node.config(), sort_keys=True)})
+            topics = {
+                '/hip/wrench': ('geometry_msgs/msg/WrenchStamped', reliable(depth)),
+                '/hip/twist': ('geometry_msgs/msg/TwistStamped', reliable(depth)),
+            }
+            topics.update(
+                {
+                    t: (k, latched() if t.endswith('config') else reliable(depth))
+                    for t, k in OUTPUT_TOPICS.items()
+                }
+            )
+            recorder = Recorder(
+                args.record,
+                topics,
+                context=context,
+                custom_data={'hip_mehl.config': json.dumps(node.config(), sort_keys=True)},
+            )
             nodes.append(recorder)
         executor = SingleThreadedExecutor(context=context)
         for n in nodes:
             executor.add_node(n)
-        print('hip-mehl node: waiting for /hip/wrench and /hip/twist (Ctrl-C to stop)', file=sys.stderr)
+        print(
+            'hip-mehl node: waiting for /hip/wrench and /hip/twist (Ctrl-C to stop)',
+            file=sys.stderr,
+        )
         try:
             executor.spin()
         except KeyboardInterrupt:
@@ -216,12 +278,23 @@ def _bridge(args: argparse.Namespace) -> int:
                 msg = f'{args.file}: cannot read ({exc.strerror})'
                 raise HipMehlError(msg) from None
             with stream:
-                report = run_bridge(stream, source=str(args.file), context=context, realtime=True,
-                                    speed=args.speed, epoch_ns=round(args.epoch * 1e9))
+                report = run_bridge(
+                    stream,
+                    source=str(args.file),
+                    context=context,
+                    realtime=True,
+                    speed=args.speed,
+                    epoch_ns=round(args.epoch * 1e9),
+                )
         else:
-            report = run_bridge(sys.stdin, source='<stdin>', context=context, epoch_ns=round(args.epoch * 1e9))
+            report = run_bridge(
+                sys.stdin, source='<stdin>', context=context, epoch_ns=round(args.epoch * 1e9)
+            )
     finally:
         rclpy.try_shutdown(context=context)
-    print(f'hip-mehl bridge: published {report.published} samples, skipped {len(report.skipped)} malformed line(s)',
-          file=sys.stderr)
+    print(
+        f'hip-mehl bridge: published {report.published} samples, '
+        f'skipped {len(report.skipped)} malformed line(s)',
+        file=sys.stderr,
+    )
     return 0

@@ -80,10 +80,15 @@ def floats(values: Array) -> array.array:
 
 def field_array(values: Any, shape: tuple[int, int] | None = None) -> Array:
     """float64[] field of either message kind -> ndarray (optionally reshaped)."""
-    a = np.frombuffer(values, dtype=np.float64) if isinstance(values, array.array) else np.asarray(values, dtype=float)
+    a = (
+        np.frombuffer(values, dtype=np.float64)
+        if isinstance(values, array.array)
+        else np.asarray(values, dtype=float)
+    )
     if shape is not None:
         if a.size != shape[0] * shape[1]:
-            msg = f'field has {a.size} values, grid {shape[0]} x {shape[1]} needs {shape[0] * shape[1]}'
+            need = shape[0] * shape[1]
+            msg = f'field has {a.size} values, grid {shape[0]} x {shape[1]} needs {need}'
             raise HipMehlError(msg)
         a = a.reshape(shape)
     return a
@@ -191,7 +196,9 @@ def state_message(
     return m
 
 
-def diagnostics_message(ns: int, name: str, level: int, message: str, values: dict[str, str]) -> Any:
+def diagnostics_message(
+    ns: int, name: str, level: int, message: str, values: dict[str, str]
+) -> Any:
     """``diagnostic_msgs/DiagnosticArray`` with one status (level: 0 OK, 1 WARN, 2 ERROR)."""
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
@@ -234,12 +241,18 @@ def bag_input_messages(sample: Sample, store: Any) -> tuple[Any, Any]:
     sec, nanosec = split_ns(sample.stamp_ns)
 
     def header() -> Any:
-        return T['std_msgs/msg/Header'](stamp=T['builtin_interfaces/msg/Time'](sec=sec, nanosec=nanosec), frame_id=HIP_FRAME)
+        return T['std_msgs/msg/Header'](
+            stamp=T['builtin_interfaces/msg/Time'](sec=sec, nanosec=nanosec), frame_id=HIP_FRAME
+        )
 
     V = T['geometry_msgs/msg/Vector3']
     zero = V(x=0.0, y=0.0, z=0.0)
     f = V(*(float(x) for x in sample.force))
     w = V(*(float(x) for x in sample.omega))
-    wrench = T['geometry_msgs/msg/WrenchStamped'](header=header(), wrench=T['geometry_msgs/msg/Wrench'](force=f, torque=zero))
-    twist = T['geometry_msgs/msg/TwistStamped'](header=header(), twist=T['geometry_msgs/msg/Twist'](linear=zero, angular=w))
+    wrench = T['geometry_msgs/msg/WrenchStamped'](
+        header=header(), wrench=T['geometry_msgs/msg/Wrench'](force=f, torque=zero)
+    )
+    twist = T['geometry_msgs/msg/TwistStamped'](
+        header=header(), twist=T['geometry_msgs/msg/Twist'](linear=zero, angular=w)
+    )
     return wrench, twist

@@ -16,7 +16,11 @@ def ensure_ros_environment() -> None:
     log_dir = os.environ.get('ROS_LOG_DIR')
     if not log_dir:
         home = os.environ.get('HOME')
-        base = Path(home) / '.ros' / 'log' if home else Path(tempfile.gettempdir()) / 'hip-mehl-ros-log'
+        base = (
+            Path(home) / '.ros' / 'log'
+            if home
+            else Path(tempfile.gettempdir()) / 'hip-mehl-ros-log'
+        )
         log_dir = str(base)
         os.environ['ROS_LOG_DIR'] = log_dir
     Path(log_dir).mkdir(parents=True, exist_ok=True)

@@ -24,7 +24,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from hip_mehl_ros import convert
 from hip_mehl_ros.errors import HipMehlError
-from solver import Parameters, ParameterError, Solver, SolverError, hip_to_cup
+from solver import ParameterError, Parameters, Solver, SolverError, hip_to_cup
 
 READ_ONLY = ('n_theta', 'n_phi', 'start', 'qos_depth', 'wrench_topic', 'twist_topic')
 """Parameters fixed for the node's life (the grid and the subscriptions)."""
@@ -53,13 +53,17 @@ OUTPUT_TOPICS = {
 
 def reliable(depth: int) -> QoSProfile:
     """Reliable, keep-last ``depth`` (deep enough for lossless replay with flow control)."""
-    return QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
+    return QoSProfile(
+        depth=depth, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST
+    )
 
 
 def latched() -> QoSProfile:
     """Reliable, transient-local depth 1: late subscribers get the last message."""
     return QoSProfile(
-        depth=1, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
+        depth=1,
+        reliability=ReliabilityPolicy.RELIABLE,
+        history=HistoryPolicy.KEEP_LAST,
         durability=DurabilityPolicy.TRANSIENT_LOCAL,
     )
 
@@ -89,8 +93,13 @@ class WearProjection:
 class MehlNode(Node):
     """rclpy node around :class:`solver.Solver`."""
 
-    def __init__(self, *, context: Any = None, parameter_overrides: list[Any] | None = None,
-                 name: str = 'hip_mehl') -> None:
+    def __init__(
+        self,
+        *,
+        context: Any = None,
+        parameter_overrides: list[Any] | None = None,
+        name: str = 'hip_mehl',
+    ) -> None:
         super().__init__(name, context=context, parameter_overrides=parameter_overrides or [])
         defaults = Parameters().to_dict()
         for key, value in {**defaults, **NODE_DEFAULTS}.items():
@@ -108,10 +117,22 @@ class MehlNode(Node):
         self._wear = WearProjection()
         self.steps = 0
         self.failures = 0
-        self.create_subscription(self._msg('geometry_msgs/msg/WrenchStamped'), self.get_parameter('wrench_topic').value, self._on_wrench, reliable(depth))
-        self.create_subscription(self._msg('geometry_msgs/msg/TwistStamped'), self.get_parameter('twist_topic').value, self._on_twist, reliable(depth))
+        self.create_subscription(
+            self._msg('geometry_msgs/msg/WrenchStamped'),
+            self.get_parameter('wrench_topic').value,
+            self._on_wrench,
+            reliable(depth),
+        )
+        self.create_subscription(
+            self._msg('geometry_msgs/msg/TwistStamped'),
+            self.get_parameter('twist_topic').value,
+            self._on_twist,
+            reliable(depth),
+        )
         self._pub = {
-            topic: self.create_publisher(self._msg(kind), topic, latched() if topic == CONFIG_TOPIC else reliable(depth))
+            topic: self.create_publisher(
+                self._msg(kind), topic, latched() if topic == CONFIG_TOPIC else reliable(depth)
+            )
             for topic, kind in OUTPUT_TOPICS.items()
         }
         self._publish_config()
@@ -130,10 +151,20 @@ class MehlNode(Node):
     def _on_set_parameters(self, params: list[Any]) -> SetParametersResult:
         changes = {p.name: p.value for p in params}
         for name, value in changes.items():
-            if name in ('sync_tolerance', 'first_dt') and not (isinstance(value, float) and value >= 0 and math.isfinite(value)):
-                return SetParametersResult(successful=False, reason=f'{name} = {value!r}: must be a non-negative number of seconds')
-            if name == 'cycle_period' and not (isinstance(value, float) and value > 0 and math.isfinite(value)):
-                return SetParametersResult(successful=False, reason=f'cycle_period = {value!r}: must be a positive number of seconds')
+            if name in ('sync_tolerance', 'first_dt') and not (
+                isinstance(value, float) and value >= 0 and math.isfinite(value)
+            ):
+                return SetParametersResult(
+                    successful=False,
+                    reason=f'{name} = {value!r}: must be a non-negative number of seconds',
+                )
+            if name == 'cycle_period' and not (
+                isinstance(value, float) and value > 0 and math.isfinite(value)
+            ):
+                return SetParametersResult(
+                    successful=False,
+                    reason=f'cycle_period = {value!r}: must be a positive number of seconds',
+                )
         if any(k in SOLVER_FIELDS for k in changes):
             try:
                 new = self._solver_parameters(changes)
@@ -165,7 +196,7 @@ class MehlNode(Node):
         self._pair()
 
     def _pair(self) -> None:
-        tol = int(round(float(self.get_parameter('sync_tolerance').value) * 1e9))
+        tol = round(float(self.get_parameter('sync_tolerance').value) * 1e9)
         while self._wrenches and self._twists:
             pair = None
             for ns in sorted(self._wrenches):
@@ -196,7 +227,11 @@ class MehlNode(Node):
         ns = convert.stamp_ns(wrench.header.stamp)
         P = self.solver.parameters
         start = time.perf_counter()
-        dt = float(self.get_parameter('first_dt').value) if self._last_ns is None else (ns - self._last_ns) / 1e9
+        dt = (
+            float(self.get_parameter('first_dt').value)
+            if self._last_ns is None
+            else (ns - self._last_ns) / 1e9
+        )
         N_ref = omega = np.full(3, math.nan)
         try:
             sample = convert.sample_from_messages(wrench, twist)
@@ -210,24 +245,52 @@ class MehlNode(Node):
             self.failures += 1
             error = f'{type(exc).__name__}: {exc}'
             self.get_logger().error(f'sample at {ns} ns: {error}')
-            self._pub[STATE_TOPIC].publish(convert.state_message(
-                ns, load_reference=N_ref, omega=omega, dt=dt, step_time=time.perf_counter() - start,
-                error=error, eccentricity=self.solver.state.eccentricity))
-            self._pub['/diagnostics'].publish(convert.diagnostics_message(
-                ns, 'hip_mehl: step', 2, error, {'stamp_ns': str(ns)}))
+            self._pub[STATE_TOPIC].publish(
+                convert.state_message(
+                    ns,
+                    load_reference=N_ref,
+                    omega=omega,
+                    dt=dt,
+                    step_time=time.perf_counter() - start,
+                    error=error,
+                    eccentricity=self.solver.state.eccentricity,
+                )
+            )
+            self._pub['/diagnostics'].publish(
+                convert.diagnostics_message(ns, 'hip_mehl: step', 2, error, {'stamp_ns': str(ns)})
+            )
             return
         self._last_ns = ns
         self.steps += 1
         elapsed = time.perf_counter() - start
-        annual = self._wear.update(ns / 1e9, result.wear_volume, float(self.get_parameter('cycle_period').value))
+        annual = self._wear.update(
+            ns / 1e9, result.wear_volume, float(self.get_parameter('cycle_period').value)
+        )
         g = self.solver.grid
-        self._pub['/mehl/eccentricity'].publish(convert.eccentricity_message(ns, result.eccentricity))
-        self._pub['/mehl/pressure'].publish(convert.pressure_message(ns, result, g.theta, g.phi, P.cup_radius))
+        self._pub['/mehl/eccentricity'].publish(
+            convert.eccentricity_message(ns, result.eccentricity)
+        )
+        self._pub['/mehl/pressure'].publish(
+            convert.pressure_message(ns, result, g.theta, g.phi, P.cup_radius)
+        )
         self._pub['/mehl/wear'].publish(convert.wear_message(ns, result, annual))
-        self._pub[STATE_TOPIC].publish(convert.state_message(
-            ns, load_reference=N_ref, omega=omega, dt=dt, step_time=elapsed, result=result))
-        self._pub['/diagnostics'].publish(convert.diagnostics_message(
-            ns, 'hip_mehl: step', 0, 'converged', {
-                'p_max_MPa': f'{result.p_max / 1e6:.4f}', 'h_min_nm': f'{result.h_min * 1e9:.2f}',
-                'iterations': str(result.iterations), 'step_time_s': f'{elapsed:.4f}',
-                'regime': 'full-film' if result.full_film else 'mixed'}))
+        self._pub[STATE_TOPIC].publish(
+            convert.state_message(
+                ns, load_reference=N_ref, omega=omega, dt=dt, step_time=elapsed, result=result
+            )
+        )
+        self._pub['/diagnostics'].publish(
+            convert.diagnostics_message(
+                ns,
+                'hip_mehl: step',
+                0,
+                'converged',
+                {
+                    'p_max_MPa': f'{result.p_max / 1e6:.4f}',
+                    'h_min_nm': f'{result.h_min * 1e9:.2f}',
+                    'iterations': str(result.iterations),
+                    'step_time_s': f'{elapsed:.4f}',
+                    'regime': 'full-film' if result.full_film else 'mixed',
+                },
+            )
+        )

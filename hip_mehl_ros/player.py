@@ -21,8 +21,14 @@ from hip_mehl_ros.node import STATE_TOPIC, reliable
 class Player(Node):
     """Publishes ``samples`` on ``/hip/wrench`` and ``/hip/twist``."""
 
-    def __init__(self, samples: Sequence[convert.Sample], *, context: Any = None,
-                 window: int = 4, depth: int = 1000) -> None:
+    def __init__(
+        self,
+        samples: Sequence[convert.Sample],
+        *,
+        context: Any = None,
+        window: int = 4,
+        depth: int = 1000,
+    ) -> None:
         super().__init__('hip_mehl_player', context=context)
         self.samples = list(samples)
         self.window = max(1, min(window, depth // 2))
@@ -39,8 +45,11 @@ class Player(Node):
 
     def connected(self) -> bool:
         """True when the node subscribes to both inputs and publishes the state."""
-        return (self._wrench.get_subscription_count() > 0 and self._twist.get_subscription_count() > 0
-                and self.count_publishers(STATE_TOPIC) > 0)
+        return (
+            self._wrench.get_subscription_count() > 0
+            and self._twist.get_subscription_count() > 0
+            and self.count_publishers(STATE_TOPIC) > 0
+        )
 
     def pump(self) -> None:
         """Publish samples while fewer than ``window`` await an answer."""

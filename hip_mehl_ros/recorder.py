@@ -33,8 +33,14 @@ def cdr_stamp_ns(raw: bytes) -> int:
 class Recorder(Node):
     """Subscribes ``topics`` ({topic: (type, qos)}) and writes every message to ``path``."""
 
-    def __init__(self, path: str | Path, topics: dict[str, tuple[str, QoSProfile]], *,
-                 context: Any = None, custom_data: dict[str, str] | None = None) -> None:
+    def __init__(
+        self,
+        path: str | Path,
+        topics: dict[str, tuple[str, QoSProfile]],
+        *,
+        context: Any = None,
+        custom_data: dict[str, str] | None = None,
+    ) -> None:
         super().__init__('hip_mehl_recorder', context=context)
 
         self.path = Path(path)
@@ -47,7 +53,8 @@ class Recorder(Node):
         for topic, (kind, qos) in topics.items():
             self._conns[topic] = self._writer.add_connection(topic, kind, typestore=self._store)
             self.create_subscription(
-                message_class(kind), topic, self._callback(topic, kind), qos, raw=True)
+                message_class(kind), topic, self._callback(topic, kind), qos, raw=True
+            )
 
     def _callback(self, topic: str, kind: str) -> Any:
         conn = self._conns[topic]

@@ -41,17 +41,21 @@ class ReplaySummary:
     wall_time: float
 
     def text(self) -> str:
-        return '\n'.join([
-            f'results:            {self.out}',
-            f'steps:              {self.steps} ({self.failed} failed)',
-            f'p_max:              {self.p_max / 1e6:.3f} MPa at t = {self.p_max_time:.4f} s',
-            f'h_min:              {self.h_min * 1e9:.2f} nm',
-            f'full-film fraction: {100 * self.full_film_fraction:.1f} % of steps',
-            f'wear:               {self.wear_volume * 1e9:.4e} mm^3 over {self.cycles:.2f} cycles '
-            f'({self.wear_per_cycle * 1e9:.4e} mm^3/cycle)',
-            f'annual wear rate:   {self.annual_rate:.3f} mm^3/year',
-            f'wall time:          {self.wall_time:.1f} s ({self.wall_time / max(self.steps, 1):.3f} s/step)',
-        ])
+        return '\n'.join(
+            [
+                f'results:            {self.out}',
+                f'steps:              {self.steps} ({self.failed} failed)',
+                f'p_max:              {self.p_max / 1e6:.3f} MPa at t = {self.p_max_time:.4f} s',
+                f'h_min:              {self.h_min * 1e9:.2f} nm',
+                f'full-film fraction: {100 * self.full_film_fraction:.1f} % of steps',
+                f'wear:               {self.wear_volume * 1e9:.4e} mm^3 '
+                f'over {self.cycles:.2f} cycles '
+                f'({self.wear_per_cycle * 1e9:.4e} mm^3/cycle)',
+                f'annual wear rate:   {self.annual_rate:.3f} mm^3/year',
+                f'wall time:          {self.wall_time:.1f} s '
+                f'({self.wall_time / max(self.steps, 1):.3f} s/step)',
+            ]
+        )
 
 
 def default_out(bag: Path) -> Path:
@@ -101,11 +105,20 @@ def replay(
     recorder = None
     start = time.perf_counter()
     try:
-        node = MehlNode(context=context, parameter_overrides=[Parameter(k, value=v) for k, v in params.items()])
+        node = MehlNode(
+            context=context, parameter_overrides=[Parameter(k, value=v) for k, v in params.items()]
+        )
         depth = int(node.get_parameter('qos_depth').value)
-        topics = {bags.WRENCH_TOPIC: (bags.WRENCH_TYPE, reliable(depth)),
-                  bags.TWIST_TOPIC: (bags.TWIST_TYPE, reliable(depth))}
-        topics.update({t: (k, latched() if t.endswith('config') else reliable(depth)) for t, k in OUTPUT_TOPICS.items()})
+        topics = {
+            bags.WRENCH_TOPIC: (bags.WRENCH_TYPE, reliable(depth)),
+            bags.TWIST_TOPIC: (bags.TWIST_TYPE, reliable(depth)),
+        }
+        topics.update(
+            {
+                t: (k, latched() if t.endswith('config') else reliable(depth))
+                for t, k in OUTPUT_TOPICS.items()
+            }
+        )
         custom = {f'hip_mehl.input.{k.removeprefix("hip_mehl.")}': v for k, v in provenance.items()}
         custom['hip_mehl.input_bag'] = str(bag)
         recorder = Recorder(out, topics, context=context, custom_data=custom)
@@ -114,8 +127,12 @@ def replay(
         executor = SingleThreadedExecutor(context=context)
         for n in nodes:
             executor.add_node(n)
-        _wait(executor, lambda: player.connected() and all(
-            recorder.count_publishers(t) > 0 for t in topics), DISCOVERY_TIMEOUT, 'discovery of the node')
+        _wait(
+            executor,
+            lambda: player.connected() and all(recorder.count_publishers(t) > 0 for t in topics),
+            DISCOVERY_TIMEOUT,
+            'discovery of the node',
+        )
         recorder.set_custom_data('hip_mehl.config', json.dumps(node.config(), sort_keys=True))
         player.pump()
         reported = 0
@@ -125,14 +142,28 @@ def replay(
             if progress is not None and player.answered - reported >= every:
                 reported = player.answered
                 _progress(progress, player, start)
-        expected = {bags.WRENCH_TOPIC: len(samples), bags.TWIST_TOPIC: len(samples),
-                    STATE_TOPIC: len(samples), '/diagnostics': len(samples),
-                    '/mehl/eccentricity': node.steps, '/mehl/pressure': node.steps, '/mehl/wear': node.steps}
-        _wait(executor, lambda: all(recorder.counts[t] >= c for t, c in expected.items()),
-              DRAIN_TIMEOUT, 'the recorder to receive every message')
+        expected = {
+            bags.WRENCH_TOPIC: len(samples),
+            bags.TWIST_TOPIC: len(samples),
+            STATE_TOPIC: len(samples),
+            '/diagnostics': len(samples),
+            '/mehl/eccentricity': node.steps,
+            '/mehl/pressure': node.steps,
+            '/mehl/wear': node.steps,
+        }
+        _wait(
+            executor,
+            lambda: all(recorder.counts[t] >= c for t, c in expected.items()),
+            DRAIN_TIMEOUT,
+            'the recorder to receive every message',
+        )
         summary = _summary(out, player.answers, node, samples, time.perf_counter() - start)
-        recorder.set_custom_data('hip_mehl.summary', json.dumps({
-            k: (str(v) if isinstance(v, Path) else v) for k, v in summary.__dict__.items()}))
+        recorder.set_custom_data(
+            'hip_mehl.summary',
+            json.dumps(
+                {k: (str(v) if isinstance(v, Path) else v) for k, v in summary.__dict__.items()}
+            ),
+        )
         return summary
     finally:
         if recorder is not None:
@@ -155,28 +186,40 @@ def _progress(stream: TextIO, player: Any, start: float) -> None:
     n, total = player.answered, len(player.samples)
     last = player.answers[-1]
     rate = (time.perf_counter() - start) / n
-    stream.write(f'[{n:>5}/{total}] t = {last.header.stamp.sec + last.header.stamp.nanosec * 1e-9:8.4f} s  '
-                 f'p_max = {last.p_max / 1e6:7.3f} MPa  {rate:.3f} s/step  ETA {rate * (total - n):.0f} s\n')
+    stream.write(
+        f'[{n:>5}/{total}] t = {last.header.stamp.sec + last.header.stamp.nanosec * 1e-9:8.4f} s  '
+        f'p_max = {last.p_max / 1e6:7.3f} MPa  {rate:.3f} s/step  ETA {rate * (total - n):.0f} s\n'
+    )
     stream.flush()
 
 
-def _summary(out: Path, answers: list[Any], node: Any, samples: list[Any], wall: float) -> ReplaySummary:
+def _summary(
+    out: Path, answers: list[Any], node: Any, samples: list[Any], wall: float
+) -> ReplaySummary:
     ok = [m for m in answers if m.converged]
     t = np.array([m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in ok])
     p = np.array([m.p_max for m in ok])
     h = np.array([m.h_min for m in ok])
     k = int(np.argmax(p)) if p.size else 0
     period = float(node.get_parameter('cycle_period').value)
-    span = (samples[-1].stamp_ns - samples[0].stamp_ns) / 1e9 + float(node.get_parameter('first_dt').value)
+    span = (samples[-1].stamp_ns - samples[0].stamp_ns) / 1e9 + float(
+        node.get_parameter('first_dt').value
+    )
     cycles = span / period
     solver = node.solver
     volume = wear_volume(solver.grid, solver.parameters.cup_radius, solver.state.wear_depth)
     per_cycle = volume / cycles if cycles > 0 else float('nan')
     return ReplaySummary(
-        out=out, steps=len(answers), failed=len(answers) - len(ok),
-        p_max=float(p[k]) if p.size else float('nan'), p_max_time=float(t[k]) if t.size else float('nan'),
+        out=out,
+        steps=len(answers),
+        failed=len(answers) - len(ok),
+        p_max=float(p[k]) if p.size else float('nan'),
+        p_max_time=float(t[k]) if t.size else float('nan'),
         h_min=float(h.min()) if h.size else float('nan'),
         full_film_fraction=float(np.mean([m.regime == 0 for m in ok])) if ok else float('nan'),
-        cycles=cycles, wear_volume=volume, wear_per_cycle=per_cycle,
-        annual_rate=annual_wear_rate(per_cycle), wall_time=wall,
+        cycles=cycles,
+        wear_volume=volume,
+        wear_per_cycle=per_cycle,
+        annual_rate=annual_wear_rate(per_cycle),
+        wall_time=wall,
     )

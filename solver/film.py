@@ -78,9 +78,7 @@ def geometric_gap(P: Parameters, grid: Grid, n: Array) -> Array:
     return P.clearance * (1.0 - np.tensordot(n, grid.r_hat, axes=1))
 
 
-def local_state(
-    P: Parameters, grid: Grid, p: Array, u_w: Array, kin: Kinematics
-) -> LocalState:
+def local_state(P: Parameters, grid: Grid, p: Array, u_w: Array, kin: Kinematics) -> LocalState:
     """Evaluate the model at every node.
 
     Parameters

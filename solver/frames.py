@@ -43,9 +43,7 @@ def cup_rotation(inclination: float, anteversion: float) -> NDArray[np.float64]:
     return rotation_z(np.pi / 2 - anteversion) @ rotation_x(-inclination)
 
 
-def hip_to_cup(
-    vectors: ArrayLike, inclination: float, anteversion: float
-) -> NDArray[np.float64]:
+def hip_to_cup(vectors: ArrayLike, inclination: float, anteversion: float) -> NDArray[np.float64]:
     """Express hip-frame vectors in the cup frame, eq. (3): ``v_cup = R_c^T v_hip``.
 
     Parameters
@@ -67,9 +65,7 @@ def hip_to_cup(
     return v @ Rc  # (R_c^T v)^T = v^T R_c, row-wise
 
 
-def cup_to_hip(
-    vectors: ArrayLike, inclination: float, anteversion: float
-) -> NDArray[np.float64]:
+def cup_to_hip(vectors: ArrayLike, inclination: float, anteversion: float) -> NDArray[np.float64]:
     """Inverse of :func:`hip_to_cup`: ``v_hip = R_c v_cup``."""
     v = np.asarray(vectors, dtype=float)
     Rc = cup_rotation(inclination, anteversion)

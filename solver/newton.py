@@ -13,9 +13,11 @@ contact zones the fluid part p is weakly determined while p_t is fixed by the ge
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
@@ -82,8 +84,14 @@ class StepProblem:
     """Everything fixed during one time step: grid, wear, previous rho h, kinematics."""
 
     def __init__(
-        self, P: Parameters, grid: Grid, u_w: Array, u_t_prev: Array,
-        n_prev: Array, omega: Array, dt: float,
+        self,
+        P: Parameters,
+        grid: Grid,
+        u_w: Array,
+        u_t_prev: Array,
+        n_prev: Array,
+        omega: Array,
+        dt: float,
     ) -> None:
         self.P, self.grid, self.u_w, self.u_t_prev = P, grid, u_w, u_t_prev
         self.n_prev, self.omega, self.dt = n_prev, omega, dt
@@ -100,8 +108,16 @@ class StepProblem:
     def residual(self, p: Array, st: LocalState) -> Array:
         return residual(self.grid, self.R, self.dt, st, p, self.u_t_prev)
 
-    def jacobian(self, p: Array, st: LocalState):  # noqa: ANN201 - scipy sparse matrix
+    def jacobian(self, p: Array, st: LocalState):
         return jacobian(self.grid, self.R, self.dt, st, p)
+
+    @staticmethod
+    def factorize(J: sp.spmatrix) -> spla.SuperLU:
+        """Sparse LU of a Reynolds Jacobian. Its pattern is the structurally symmetric
+        5-point stencil, so the columns are ordered by minimum degree on ``A^T + A`` (about
+        half the fill of the default COLAMD). Partial pivoting stays on: contact rows are
+        1e-4..1e-8 the size of film rows."""
+        return spla.splu(J, permc_spec='MMD_AT_PLUS_A')
 
     def load(self, st: LocalState) -> Array:
         return load(self.grid, self.R, st.p_t)
@@ -127,21 +143,27 @@ class StepProblem:
 
 
 def solve_pressure(
-    prob: StepProblem, n: Array, p0: Array, history: History | None = None,
+    prob: StepProblem,
+    n: Array,
+    p0: Array,
+    history: History | None = None,
     max_iterations: int | None = None,
 ) -> Solution:
     """Relaxed Newton (38) on the fluid pressure at fixed eccentricity ``n``.
 
-    The update is projected onto p >= 0 (cavitation). Two safeguards the paper does not
+    The update is projected onto p >= 0 (cavitation). Three safeguards the paper does not
     state, both below its relaxation lambda_r (39):
 
     * while an update would leave a non-finite state or reach
       ``Parameters.pressure_cap``, the step is halved (squeeze-dominated start-up);
     * where the Delta_b switch makes the Jacobian jump, Newton can cycle between the
-      film and the contact linearisation: when the p_t change grows, the next step is
-      halved (down to ``lambda_r / 2**MAX_HALVINGS``), and it grows back by 2 after each
-      decrease. Convergence is judged on the change scaled back to ``lambda_r``, so a
-      damped step cannot pass for a converged one.
+      film and the contact linearisation: when the p_t change grows for two updates in a
+      row, the next step is halved (down to ``lambda_r / 2**MAX_HALVINGS``); it grows back
+      by 2 after each decrease. Convergence is judged on the change scaled back to
+      ``lambda_r``, so a damped step cannot pass for a converged one;
+    * an update that moves nodes between film and contact is never the last: hundreds of
+      nodes can switch while sum p_t hardly moves (p_t is continuous at the switch), and
+      the solution is not converged until the contact set has settled.
     """
     P = prob.P
     hist = history if history is not None else History()
@@ -151,10 +173,10 @@ def solve_pressure(
     p = p0
     st = prob.evaluate(p, n)
     lam = lam_r
-    last = np.inf
+    history_res: list[float] = []
     limit = max_iterations or P.max_pressure_iterations
     for _ in range(limit):
-        dp = spla.spsolve(prob.jacobian(p, st), -prob.residual(p, st))
+        dp = prob.factorize(prob.jacobian(p, st)).solve(-prob.residual(p, st))
         hist.pressure_solves += 1
         for _ in range(MAX_HALVINGS):
             p_new = prob.with_interior(p, p[1:-1, 1:-1].ravel() + lam * dp, st)
@@ -163,12 +185,14 @@ def solve_pressure(
                 break
             lam *= 0.5
         res = _relative_change(st_new.p_t, st.p_t) * lam_r / lam
+        settled = np.array_equal(st_new.film, st.film)
         hist.pressure.append(res)
         p, st = p_new, st_new
-        if res <= P.tol_p:
+        if res <= P.tol_p and settled:
             return Solution(p, n, st, hist)
-        lam = max(lam * 0.5, lam_min) if res > last else min(lam * 2.0, lam_r)
-        last = res
+        history_res.append(res)
+        growing = len(history_res) >= 3 and history_res[-1] > history_res[-2] > history_res[-3]
+        lam = max(lam * 0.5, lam_min) if growing else min(lam * 2.0, lam_r)
     msg = (
         f'pressure Newton did not converge in {limit} iterations at '
         f'n = {np.array2string(n, precision=5)} (last change {hist.pressure[-1]:.3g}, '
@@ -177,9 +201,7 @@ def solve_pressure(
     raise ConvergenceError(msg)
 
 
-def _try_pressure(
-    prob: StepProblem, n: Array, p0: Array, hist: History
-) -> Solution | None:
+def _try_pressure(prob: StepProblem, n: Array, p0: Array, hist: History) -> Solution | None:
     """A trial solve for a line search: given up after :data:`TRIAL_ITERATIONS` (or 5x
     that with the paper's relaxation, whose convergence is linear)."""
     limit = TRIAL_ITERATIONS * (5 if prob.relax else 1)
@@ -200,28 +222,64 @@ def _first_solution(
     return solve_pressure(prob, np.array(trials[-1], dtype=float), p0, hist)
 
 
-def solve_reference(
-    prob: StepProblem, N_ref: Array, trials: tuple[Array, ...], p0: Array
+Direction = Callable[[Solution, Array, History], tuple[Array, Callable[[Array], Array]]]
+"""Outer Newton direction: ``(sol, F, hist) -> (dn, predict)``, where ``predict(dn)`` gives
+the starting pressure of the trial solve at ``n + dn``."""
+
+
+def _outer_newton(
+    prob: StepProblem, N_ref: Array, trials: tuple[Array, ...], p0: Array, direction: Direction
 ) -> Solution:
-    """The paper's nested Newton (41)-(43) with the forward-difference Jacobian (42).
+    """Newton on the eccentricity (43) until the load error is within ``tol_N``.
 
-    ``trials`` are trial eccentricities n^(0), tried in order until a pressure solve
-    converges.
-
-    Safeguard: the eccentricity update is halved while the pressure solve fails or the
+    The step ``dn`` of ``direction`` is halved while the trial pressure solve fails or the
     load error grows (at most ``MAX_HALVINGS`` times).
     """
     P = prob.P
     hist = History()
     scale = _load_scale(N_ref)
     sol = _first_solution(prob, trials, p0, hist)
-    n = sol.n
     F = prob.load(sol.state) - N_ref
     hist.load.append(float(np.linalg.norm(F)) / scale)
     for _ in range(P.max_load_iterations):
         if hist.load[-1] <= P.tol_N:
             sol.history = hist
             return sol
+        dn, predict = direction(sol, F, hist)
+        for _ in range(MAX_HALVINGS):
+            trial = _try_pressure(prob, sol.n + dn, predict(dn), hist)
+            if trial is not None:
+                F_trial = prob.load(trial.state) - N_ref
+                if np.linalg.norm(F_trial) < np.linalg.norm(F):
+                    break
+            dn = 0.5 * dn
+        else:
+            msg = (
+                f'eccentricity Newton found no descent step at n = {sol.n} '
+                f'(load error {hist.load[-1]:.3g})'
+            )
+            raise ConvergenceError(msg)
+        sol, F = trial, F_trial
+        hist.load.append(float(np.linalg.norm(F)) / scale)
+    msg = (
+        f'eccentricity Newton did not converge in {P.max_load_iterations} iterations '
+        f'(load error {hist.load[-1]:.3g}, tol_N {P.tol_N:g})'
+    )
+    raise ConvergenceError(msg)
+
+
+def solve_reference(
+    prob: StepProblem, N_ref: Array, trials: tuple[Array, ...], p0: Array
+) -> Solution:
+    """The paper's nested Newton (41)-(43) with the forward-difference Jacobian (42).
+
+    ``trials`` are trial eccentricities n^(0), tried in order until a pressure solve
+    converges. Each outer iteration runs three extra nonlinear pressure solves.
+    """
+    P = prob.P
+
+    def direction(sol: Solution, F: Array, hist: History) -> tuple[Array, Callable[[Array], Array]]:
+        n = sol.n
         J_F = np.empty((3, 3))
         for j in range(3):
             # (42) perturbs n_j by eps n_j; for a small component that increment drowns in
@@ -232,24 +290,9 @@ def solve_reference(
             n_j[j] += step
             sol_j = solve_pressure(prob, n_j, sol.p, hist)
             J_F[:, j] = (prob.load(sol_j.state) - N_ref - F) / step
-        dn = -np.linalg.solve(J_F, F)
-        for _ in range(MAX_HALVINGS):
-            trial = _try_pressure(prob, n + dn, sol.p, hist)
-            if trial is not None:
-                F_trial = prob.load(trial.state) - N_ref
-                if np.linalg.norm(F_trial) < np.linalg.norm(F):
-                    break
-            dn *= 0.5
-        else:
-            msg = f'eccentricity Newton found no descent step at n = {n} (load error {hist.load[-1]:.3g})'
-            raise ConvergenceError(msg)
-        n, sol, F = n + dn, trial, F_trial
-        hist.load.append(float(np.linalg.norm(F)) / scale)
-    msg = (
-        f'eccentricity Newton did not converge in {P.max_load_iterations} iterations '
-        f'(load error {hist.load[-1]:.3g}, tol_N {P.tol_N:g})'
-    )
-    raise ConvergenceError(msg)
+        return np.asarray(-np.linalg.solve(J_F, F), dtype=float), lambda dn: sol.p
+
+    return _outer_newton(prob, N_ref, trials, p0, direction)
 
 
 def solve_coupled(
@@ -262,41 +305,16 @@ def solve_coupled(
     Jacobian, reduced by its Schur complement): one sparse factorisation with three right
     sides replaces the three extra nonlinear solves of eq. (42). The same solves give the
     first-order pressure change ``-J_pp^-1 dR/dn dn``, used to predict the next pressure so
-    that the inner Newton starts close. The eccentricity step is halved while the pressure
-    solve fails or the load error grows.
+    that the inner Newton starts close.
     """
-    P, grid = prob.P, prob.grid
-    hist = History()
-    scale = _load_scale(N_ref)
-    sol = _first_solution(prob, trials, p0, hist)
-    n = sol.n
-    F = prob.load(sol.state) - N_ref
-    hist.load.append(float(np.linalg.norm(F)) / scale)
-    for _ in range(P.max_load_iterations):
-        if hist.load[-1] <= P.tol_N:
-            sol.history = hist
-            return sol
+    grid = prob.grid
+
+    def direction(sol: Solution, F: Array, hist: History) -> tuple[Array, Callable[[Array], Array]]:
         st, p = sol.state, sol.p
-        lu = spla.splu(prob.jacobian(p, st))
-        X = lu.solve(residual_d_dn(grid, prob.R, prob.dt, st, p))
+        X = prob.factorize(prob.jacobian(p, st)).solve(residual_d_dn(grid, prob.R, prob.dt, st, p))
         hist.pressure_solves += 1
         dN_dp, dN_dn = load_derivatives(grid, prob.R, st)
         dn = -np.linalg.solve(dN_dn - dN_dp @ X, F)
-        for _ in range(MAX_HALVINGS):
-            p_pred = prob.with_interior(p, p[1:-1, 1:-1].ravel() - X @ dn)
-            trial = _try_pressure(prob, n + dn, p_pred, hist)
-            if trial is not None:
-                F_trial = prob.load(trial.state) - N_ref
-                if np.linalg.norm(F_trial) < np.linalg.norm(F):
-                    break
-            dn *= 0.5
-        else:
-            msg = f'eccentricity Newton found no descent step at n = {n} (load error {hist.load[-1]:.3g})'
-            raise ConvergenceError(msg)
-        n, sol, F = n + dn, trial, F_trial
-        hist.load.append(float(np.linalg.norm(F)) / scale)
-    msg = (
-        f'eccentricity Newton did not converge in {P.max_load_iterations} iterations '
-        f'(load error {hist.load[-1]:.3g}, tol_N {P.tol_N:g})'
-    )
-    raise ConvergenceError(msg)
+        return dn, lambda step: prob.with_interior(p, p[1:-1, 1:-1].ravel() - X @ step)
+
+    return _outer_newton(prob, N_ref, trials, p0, direction)

@@ -100,9 +100,25 @@ class Parameters:
             if getattr(self, name) < 5:
                 _fail(name, getattr(self, name), 'needs at least 5 nodes')
         positive = (
-            'head_radius', 'clearance', 'cup_thickness', 'young_modulus', 'mu_0', 'mu_inf',
-            'cross_k', 'cross_n', 'rho_0', 'a_rho', 'b_rho', 'boundary_layer', 'roughness',
-            'tol_p', 'tol_N', 'u_r', 'tau_r', 'eps_jacobian', 'max_pressure_iterations',
+            'head_radius',
+            'clearance',
+            'cup_thickness',
+            'young_modulus',
+            'mu_0',
+            'mu_inf',
+            'cross_k',
+            'cross_n',
+            'rho_0',
+            'a_rho',
+            'b_rho',
+            'boundary_layer',
+            'roughness',
+            'tol_p',
+            'tol_N',
+            'u_r',
+            'tau_r',
+            'eps_jacobian',
+            'max_pressure_iterations',
             'max_load_iterations',
         )
         for name in positive:

@@ -94,8 +94,13 @@ def jacobian_data(grid: Grid, R: float, dt: float, state: LocalState, p: Array) 
     off[2] = off[2] + w_p * d.u_phi[nbs[2][0]]
     off[3] = off[3] - w_p * d.u_phi[nbs[3][0]]
     return np.concatenate(
-        [centre.ravel(), off[0][1:, :].ravel(), off[1][:-1, :].ravel(),
-         off[2][:, 1:].ravel(), off[3][:, :-1].ravel()]
+        [
+            centre.ravel(),
+            off[0][1:, :].ravel(),
+            off[1][:-1, :].ravel(),
+            off[2][:, 1:].ravel(),
+            off[3][:, :-1].ravel(),
+        ]
     )
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -50,7 +51,7 @@ class SolverState:
         }
 
     @classmethod
-    def from_arrays(cls, arrays: dict[str, ArrayLike]) -> SolverState:
+    def from_arrays(cls, arrays: Mapping[str, ArrayLike]) -> SolverState:
         """Inverse of :meth:`to_arrays`."""
         try:
             return cls(

@@ -53,9 +53,7 @@ class UserGait:
     skipped: tuple[str, ...] = field(default_factory=tuple)
     """Messages for the malformed lines that were skipped."""
 
-    def to_cycle(
-        self, *, samples_per_cycle: int, cycles: int, period: float | None, side: str
-    ):  # noqa: ANN201 - GaitCycle (circular import)
+    def to_cycle(self, *, samples_per_cycle: int, cycles: int, period: float | None, side: str):
         """Treat the file's time span as one periodic cycle and sample it for the solver."""
         from solver.gait.cycle import GaitCycle, _normal, default_data_dir
 
@@ -136,7 +134,10 @@ def read_csv(
     scale_t = _choice(path, 'time_unit', time_unit, {'s': 1.0, 'ms': 1e-3})
     perm, signs = _axes(path, axes)
     lines = text.splitlines()
-    start = next((i for i, line in enumerate(lines) if line.strip() and not line.lstrip().startswith('#')), None)
+    start = next(
+        (i for i, line in enumerate(lines) if line.strip() and not line.lstrip().startswith('#')),
+        None,
+    )
     if start is None:
         msg = f'{path}: no header line'
         raise InputError(msg)
@@ -158,7 +159,7 @@ def read_csv(
     if len(rows) < 4:
         msg = f'{path}: only {len(rows)} valid data rows'
         raise InputError(msg)
-    data = dict(zip(index, np.array(rows).T))
+    data = dict(zip(index, np.array(rows).T, strict=False))
     t = data['time'] * scale_t
     if np.any(np.diff(t) <= 0):
         k = int(np.argmax(np.diff(t) <= 0))
@@ -229,8 +230,15 @@ def _axes(path: Path, spec: str) -> tuple[list[int], Array]:
         perm = ['xyz'.index(p[-1]) for p in parts]
     except ValueError:
         perm = []
-    if len(parts) != 3 or sorted(perm) != [0, 1, 2] or any(len(p) > 2 or (len(p) == 2 and p[0] not in '+-') for p in parts):
-        msg = f'{path}: axes must name x, y and z once each with optional signs, e.g. "-z,x,y"; got {spec!r}'
+    if (
+        len(parts) != 3
+        or sorted(perm) != [0, 1, 2]
+        or any(len(p) > 2 or (len(p) == 2 and p[0] not in '+-') for p in parts)
+    ):
+        msg = (
+            f'{path}: axes must name x, y and z once each with optional signs, '
+            f'e.g. "-z,x,y"; got {spec!r}'
+        )
         raise InputError(msg)
     signs = np.array([-1.0 if p.startswith('-') else 1.0 for p in parts])
     return perm, signs

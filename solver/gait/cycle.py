@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -91,10 +92,14 @@ def femur_to_pelvis(angles: Array) -> Array:
     return np.stack([rotation_z(f) @ rotation_x(a) @ rotation_y(r) for f, a, r in angles])
 
 
-def _subject01(data: Path, side: str) -> tuple[PeriodicSignal, PeriodicSignal, float, dict[str, str]]:
+def _subject01(
+    data: Path, side: str
+) -> tuple[PeriodicSignal, PeriodicSignal, float, dict[str, str]]:
     """Angle and load series of subject01's right cycle (heel strike to heel strike)."""
     if side != 'right':
-        msg = 'opensim-subject01: the joint reaction file holds the right hip only (use --side right)'
+        msg = (
+            'opensim-subject01: the joint reaction file holds the right hip only (use --side right)'
+        )
         raise InputError(msg)
     grf = read_storage(data / 'subject01_walk1_grf.mot')
     strikes = heel_strikes(grf.column('time'), grf.column('ground_force_vy'))
@@ -138,8 +143,16 @@ def _normal(data: Path, side: str) -> PeriodicSignal:
 
 
 ISO_LOAD_KNOTS = (
-    (0.0, 0.3), (0.04, 1.2), (0.12, 3.0), (0.22, 2.0), (0.31, 1.5), (0.4, 2.0),
-    (0.5, 3.0), (0.56, 1.6), (0.62, 0.3), (1.0, 0.3),
+    (0.0, 0.3),
+    (0.04, 1.2),
+    (0.12, 3.0),
+    (0.22, 2.0),
+    (0.31, 1.5),
+    (0.4, 2.0),
+    (0.5, 3.0),
+    (0.56, 1.6),
+    (0.62, 0.3),
+    (1.0, 0.3),
 )
 """(phase, kN) of the double-peak ISO 14242-1 style load: a reconstruction of the
 standard's shape (3 kN peaks near 12 % and 50 %, 0.3 kN swing), not its tables."""
@@ -175,7 +188,7 @@ def make_cycle(
     side: str = 'right',
     load: str = 'subject01',
     csv_path: str | Path | None = None,
-    csv_options: dict[str, object] | None = None,
+    csv_options: dict[str, Any] | None = None,
     data_dir: str | Path | None = None,
 ) -> GaitCycle:
     """Build ``cycles`` gait cycles sampled ``samples_per_cycle`` times per cycle.
@@ -215,7 +228,7 @@ def make_cycle(
     if source == 'opensim-subject01':
         angles_sig, ld, T_native, extra = _subject01(data, side)
         T = period or T_native
-        load_of = lambda s: ld(ld.t0 + s * ld.period)  # noqa: E731
+        load_of = lambda s: ld(ld.t0 + s * ld.period)
         desc = 'OpenSim subject01 walk1: measured hip angles, model-computed hip load, right cycle'
         licence = OPENSIM_CREDIT
     elif source == 'opensim-normal':
@@ -223,10 +236,10 @@ def make_cycle(
         T = period or 1.1
         if load == 'subject01':
             _, ld, _, info = _subject01(data, 'right')
-            load_of = lambda s: ld(ld.t0 + s * ld.period)  # noqa: E731
+            load_of = lambda s: ld(ld.t0 + s * ld.period)
             extra = {'load': 'subject01 walk1 hip load resampled to the cycle phase', **info}
         elif load == 'iso14242':
-            load_of = lambda s: np.outer(iso_load(s), ISO_LOAD_AXIS)  # noqa: E731
+            load_of = lambda s: np.outer(iso_load(s), ISO_LOAD_AXIS)
             extra = {'load': 'ISO 14242-1 style double-peak load (reconstruction)'}
         else:
             msg = f'unknown load {load!r} for opensim-normal; choose subject01 or iso14242'
@@ -236,7 +249,7 @@ def make_cycle(
     else:
         angles_sig = iso_angles()
         T = period or 1.0
-        load_of = lambda s: np.outer(iso_load(s), ISO_LOAD_AXIS)  # noqa: E731
+        load_of = lambda s: np.outer(iso_load(s), ISO_LOAD_AXIS)
         desc = (
             'ISO 14242-1 style walking: double-peak load 3 kN / 0.3 kN swing, FE +25/-18, '
             'AA +7/-4, IER +2/-10 deg; a reconstruction of the shape, not the standard tables'
@@ -260,4 +273,3 @@ def make_cycle(
         licence=licence,
         extra=extra,
     )
-

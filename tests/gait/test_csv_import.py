@@ -24,11 +24,28 @@ def test_orthoload_style_file_with_a_malformed_line() -> None:
 
 def test_axes_and_columns_mapping(tmp_path: Path) -> None:
     f = tmp_path / 'own.csv'
-    f.write_text('ms,A,B,C,flex,add,rot\n' + '\n'.join(
-        f'{k * 100},{k},{2 * k},{3 * k},{10 * np.sin(k)},{np.cos(k)},{0.5 * k}' for k in range(12)))
-    g = read_csv(f, columns={'time': 'ms', 'fx': 'A', 'fy': 'B', 'fz': 'C', 'flexion': 'flex',
-                             'adduction': 'add', 'rotation': 'rot'},
-                 time_unit='ms', axes='-z,x,y', angle_unit='deg')
+    f.write_text(
+        'ms,A,B,C,flex,add,rot\n'
+        + '\n'.join(
+            f'{k * 100},{k},{2 * k},{3 * k},{10 * np.sin(k)},{np.cos(k)},{0.5 * k}'
+            for k in range(12)
+        )
+    )
+    g = read_csv(
+        f,
+        columns={
+            'time': 'ms',
+            'fx': 'A',
+            'fy': 'B',
+            'fz': 'C',
+            'flexion': 'flex',
+            'adduction': 'add',
+            'rotation': 'rot',
+        },
+        time_unit='ms',
+        axes='-z,x,y',
+        angle_unit='deg',
+    )
     assert g.time[1] == pytest.approx(0.1)
     k = 2
     assert g.load[k] == pytest.approx([-3 * k, k, 2 * k])
@@ -37,8 +54,12 @@ def test_axes_and_columns_mapping(tmp_path: Path) -> None:
 
 def test_angular_velocity_columns_and_radians(tmp_path: Path) -> None:
     f = tmp_path / 'w.tsv'
-    f.write_text('time\tfx\tfy\tfz\twx\twy\twz\n' + '\n'.join(
-        f'{k / 10}\t0\t1000\t-200\t0.1\t0.2\t{np.sin(2 * np.pi * k / 10)}' for k in range(11)))
+    f.write_text(
+        'time\tfx\tfy\tfz\twx\twy\twz\n'
+        + '\n'.join(
+            f'{k / 10}\t0\t1000\t-200\t0.1\t0.2\t{np.sin(2 * np.pi * k / 10)}' for k in range(11)
+        )
+    )
     g = read_csv(f, angle_unit='rad')
     assert g.omega is not None and g.omega[0] == pytest.approx([0.1, 0.2, 0.0])
     c = g.to_cycle(samples_per_cycle=20, cycles=1, period=None, side='right')

@@ -34,7 +34,9 @@ def test_fourier_derivative_is_exact_for_a_sine() -> None:
     y = np.sin(2 * np.pi * t / 1.2) + 0.3 * np.cos(4 * np.pi * t / 1.2)
     s = PeriodicSignal.fit(t, y, period=1.2, harmonics=6)
     tt = np.linspace(0.0, 1.2, 11)
-    dy = (2 * np.pi / 1.2) * np.cos(2 * np.pi * tt / 1.2) - 0.3 * (4 * np.pi / 1.2) * np.sin(4 * np.pi * tt / 1.2)
+    dy = (2 * np.pi / 1.2) * np.cos(2 * np.pi * tt / 1.2) - 0.3 * (4 * np.pi / 1.2) * np.sin(
+        4 * np.pi * tt / 1.2
+    )
     assert np.allclose(s(tt, derivative=1)[:, 0], dy, atol=2e-3 * np.abs(dy).max())
 
 
@@ -43,8 +45,8 @@ def test_walking_load_points_proximally_and_medially() -> None:
         c = make_cycle(source)
         stance = c.load[np.linalg.norm(c.load, axis=1) > 1000.0]
         assert stance.size, source
-        assert np.all(stance[:, 1] > 0), source   # proximal
-        assert np.all(stance[:, 2] < 0), source   # medial (z is lateral)
+        assert np.all(stance[:, 1] > 0), source  # proximal
+        assert np.all(stance[:, 2] < 0), source  # medial (z is lateral)
         P = Parameters()
         assert np.all(hip_to_cup(stance, P.inclination, P.anteversion)[:, 1] > 0), source
 
@@ -77,9 +79,15 @@ def test_iso_waveform_shape() -> None:
     assert W[s > 0.7].max() == pytest.approx(300.0, rel=1e-6)
     c = make_cycle('iso14242', samples_per_cycle=500)
     deg = np.degrees(c.angles)
-    assert deg[:, 0].max() == pytest.approx(25, abs=0.3) and deg[:, 0].min() == pytest.approx(-18, abs=0.3)
-    assert deg[:, 1].max() == pytest.approx(7, abs=0.3) and deg[:, 1].min() == pytest.approx(-4, abs=0.3)
-    assert deg[:, 2].max() == pytest.approx(2, abs=0.3) and deg[:, 2].min() == pytest.approx(-10, abs=0.3)
+    assert deg[:, 0].max() == pytest.approx(25, abs=0.3) and deg[:, 0].min() == pytest.approx(
+        -18, abs=0.3
+    )
+    assert deg[:, 1].max() == pytest.approx(7, abs=0.3) and deg[:, 1].min() == pytest.approx(
+        -4, abs=0.3
+    )
+    assert deg[:, 2].max() == pytest.approx(2, abs=0.3) and deg[:, 2].min() == pytest.approx(
+        -10, abs=0.3
+    )
     assert c.period == 1.0
 
 

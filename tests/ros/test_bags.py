@@ -27,7 +27,12 @@ def _mcap_messages(path: Path) -> dict[str, list]:
 
 def test_make_bag_round_trip(tmp_path: Path) -> None:
     out = tmp_path / 'iso'
-    assert main(['make-bag', '--source', 'iso14242', '--rate', '40', '--cycles', '2', '--out', str(out)]) == 0
+    assert (
+        main(
+            ['make-bag', '--source', 'iso14242', '--rate', '40', '--cycles', '2', '--out', str(out)]
+        )
+        == 0
+    )
     cycle = make_cycle('iso14242', samples_per_cycle=40, cycles=2)
     samples = bags.read_samples(out)
     assert len(samples) == 80
@@ -35,8 +40,10 @@ def test_make_bag_round_trip(tmp_path: Path) -> None:
     assert np.allclose([s.omega for s in samples], cycle.omega)
     assert [s.stamp_ns for s in samples] == [round(t * 1e9) for t in cycle.time]
     data = bags.info(out)
-    assert data['topics'] == {'/hip/wrench': {'type': 'geometry_msgs/msg/WrenchStamped', 'count': 80},
-                              '/hip/twist': {'type': 'geometry_msgs/msg/TwistStamped', 'count': 80}}
+    assert data['topics'] == {
+        '/hip/wrench': {'type': 'geometry_msgs/msg/WrenchStamped', 'count': 80},
+        '/hip/twist': {'type': 'geometry_msgs/msg/TwistStamped', 'count': 80},
+    }
     assert data['custom_data']['hip_mehl.source'] == 'iso14242'
     assert 'reconstruction' in data['custom_data']['hip_mehl.description']
     mc = _mcap_messages(out)
@@ -48,11 +55,14 @@ def test_make_bag_round_trip(tmp_path: Path) -> None:
     assert (out / 'ATTRIBUTION.md').is_file()
 
 
-@pytest.mark.parametrize(('name', 'args'), [
-    ('subject01-1cycle', ['--source', 'opensim-subject01']),
-    ('subject01-10cycles', ['--source', 'opensim-subject01', '--cycles', '10']),
-    ('iso14242-1cycle', ['--source', 'iso14242']),
-])
+@pytest.mark.parametrize(
+    ('name', 'args'),
+    [
+        ('subject01-1cycle', ['--source', 'opensim-subject01']),
+        ('subject01-10cycles', ['--source', 'opensim-subject01', '--cycles', '10']),
+        ('iso14242-1cycle', ['--source', 'iso14242']),
+    ],
+)
 def test_default_bags_regenerate(tmp_path: Path, name: str, args: list[str]) -> None:
     out = tmp_path / name
     assert main(['make-bag', *args, '--out', str(out)]) == 0

@@ -46,15 +46,28 @@ def test_bridge_publishes_to_a_subscriber(context: Any, spinner: Any) -> None:
     result: dict[str, Any] = {}
 
     def bridge() -> None:
-        result['report'] = run_bridge(io.StringIO(STREAM), source='implant.csv', context=context,
-                                      epoch_ns=5_000_000_000, errors=errors)
+        result['report'] = run_bridge(
+            io.StringIO(STREAM),
+            source='implant.csv',
+            context=context,
+            epoch_ns=5_000_000_000,
+            errors=errors,
+        )
 
     thread = threading.Thread(target=bridge)
     thread.start()
     spinner.until(lambda: len(wrenches) == 3 and len(twists) == 3)
     thread.join(timeout=20)
     assert result['report'].published == 3 and len(result['report'].skipped) == 3
-    assert [stamp_ns(m.header.stamp) for m in wrenches] == [5_000_000_000, 5_010_000_000, 5_040_000_000]
-    assert [stamp_ns(m.header.stamp) for m in twists] == [stamp_ns(m.header.stamp) for m in wrenches]
-    assert wrenches[1].wrench.force.y == pytest.approx(950.0) and twists[2].twist.angular.z == pytest.approx(1.3)
+    assert [stamp_ns(m.header.stamp) for m in wrenches] == [
+        5_000_000_000,
+        5_010_000_000,
+        5_040_000_000,
+    ]
+    assert [stamp_ns(m.header.stamp) for m in twists] == [
+        stamp_ns(m.header.stamp) for m in wrenches
+    ]
+    assert wrenches[1].wrench.force.y == pytest.approx(950.0) and twists[
+        2
+    ].twist.angular.z == pytest.approx(1.3)
     assert errors.getvalue().count('malformed line skipped') == 3

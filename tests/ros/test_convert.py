@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hip_mehl_msgs.msg import PressureGrid, State, Wear
 from rclpy.serialization import deserialize_message, serialize_message
 
-from hip_mehl_msgs.msg import PressureGrid, State, Wear
 from hip_mehl_ros import convert
 from hip_mehl_ros.errors import HipMehlError
 from hip_mehl_ros.recorder import cdr_stamp_ns
@@ -15,15 +15,21 @@ from solver import Parameters, Solver
 
 
 @pytest.fixture(scope='module')
-def result():  # noqa: ANN201
+def result():
     s = Solver(Parameters(n_theta=9, n_phi=11))
     return s, s.step(load=[50.0, 900.0, 100.0], omega=[0.1, 0.2, 1.5], dt=0.01)
 
 
 def test_input_samples_round_trip() -> None:
-    sample = convert.Sample(1_234_567_890_123, np.array([1.5, 2000.0, -300.25]), np.array([0.1, -0.2, 3.0]))
+    sample = convert.Sample(
+        1_234_567_890_123, np.array([1.5, 2000.0, -300.25]), np.array([0.1, -0.2, 3.0])
+    )
     w, t = convert.input_messages(sample)
-    assert w.header.frame_id == 'hip' and w.header.stamp.sec == 1234 and w.header.stamp.nanosec == 567_890_123
+    assert (
+        w.header.frame_id == 'hip'
+        and w.header.stamp.sec == 1234
+        and w.header.stamp.nanosec == 567_890_123
+    )
     back = convert.sample_from_messages(w, t)
     assert back.stamp_ns == sample.stamp_ns
     assert np.array_equal(back.force, sample.force) and np.array_equal(back.omega, sample.omega)
@@ -40,7 +46,7 @@ def test_non_finite_input_is_named() -> None:
         convert.sample_from_messages(w, t)
 
 
-def test_pressure_grid_round_trip_live_and_bag(result) -> None:  # noqa: ANN001
+def test_pressure_grid_round_trip_live_and_bag(result) -> None:
     s, r = result
     g = s.grid
     m = convert.pressure_message(42, r, g.theta, g.phi, s.parameters.cup_radius)
@@ -54,19 +60,28 @@ def test_pressure_grid_round_trip_live_and_bag(result) -> None:  # noqa: ANN001
     bag = typestore().deserialize_cdr(raw, 'hip_mehl_msgs/msg/PressureGrid')
     assert np.array_equal(convert.pressure_fields(bag)['film_thickness'], r.film)
     assert bag.theta_max == pytest.approx(np.pi) and bag.n_phi == 11
-    assert np.array_equal(convert.pressure_fields(deserialize_message(raw, PressureGrid))['pressure'], r.pressure)
+    assert np.array_equal(
+        convert.pressure_fields(deserialize_message(raw, PressureGrid))['pressure'], r.pressure
+    )
 
 
-def test_wear_and_state_messages(result) -> None:  # noqa: ANN001
+def test_wear_and_state_messages(result) -> None:
     _, r = result
     w = convert.wear_message(7, r, 12.5)
     assert np.array_equal(convert.wear_depth(w), r.wear_depth)
     assert w.volume == r.wear_volume and w.annual_rate == 12.5
-    assert typestore().deserialize_cdr(serialize_message(w), 'hip_mehl_msgs/msg/Wear').max_depth == w.max_depth
-    st = convert.state_message(7, load_reference=np.ones(3), omega=np.zeros(3), dt=0.01, step_time=0.2, result=r)
+    assert (
+        typestore().deserialize_cdr(serialize_message(w), 'hip_mehl_msgs/msg/Wear').max_depth
+        == w.max_depth
+    )
+    st = convert.state_message(
+        7, load_reference=np.ones(3), omega=np.zeros(3), dt=0.01, step_time=0.2, result=r
+    )
     assert st.converged and st.regime in (State.REGIME_FULL_FILM, State.REGIME_MIXED)
     assert st.p_max == r.p_max and list(st.pressure_residuals) == list(r.pressure_residuals)
-    bad = convert.state_message(8, load_reference=np.ones(3), omega=np.zeros(3), dt=0.01, step_time=0.0, error='why')
+    bad = convert.state_message(
+        8, load_reference=np.ones(3), omega=np.zeros(3), dt=0.01, step_time=0.0, error='why'
+    )
     assert not bad.converged and bad.error == 'why' and np.isnan(bad.p_max)
     assert isinstance(deserialize_message(serialize_message(bad), State), State)
     assert isinstance(Wear(), Wear)

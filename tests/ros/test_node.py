@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 from typing import Any
 
@@ -9,10 +10,10 @@ import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TwistStamped, Vector3Stamped, WrenchStamped
+from hip_mehl_msgs.msg import PressureGrid, State, Wear
 from rclpy.parameter import Parameter
 from std_msgs.msg import String
 
-from hip_mehl_msgs.msg import PressureGrid, State, Wear
 from hip_mehl_ros import convert
 from hip_mehl_ros.node import MehlNode, latched, reliable
 from solver import Parameters, hip_to_cup
@@ -30,26 +31,42 @@ class Probe:
         self.wrench = self.node.create_publisher(WrenchStamped, '/hip/wrench', reliable(100))
         self.twist = self.node.create_publisher(TwistStamped, '/hip/twist', reliable(100))
         self.got: dict[str, list[Any]] = {}
-        for topic, kind in (('/mehl/state', State), ('/mehl/pressure', PressureGrid), ('/mehl/wear', Wear),
-                            ('/mehl/eccentricity', Vector3Stamped), ('/diagnostics', DiagnosticArray)):
+        for topic, kind in (
+            ('/mehl/state', State),
+            ('/mehl/pressure', PressureGrid),
+            ('/mehl/wear', Wear),
+            ('/mehl/eccentricity', Vector3Stamped),
+            ('/diagnostics', DiagnosticArray),
+        ):
             self.got[topic] = []
             self.node.create_subscription(kind, topic, self.got[topic].append, reliable(100))
         self.got['/mehl/config'] = []
-        self.node.create_subscription(String, '/mehl/config', self.got['/mehl/config'].append, latched())
+        self.node.create_subscription(
+            String, '/mehl/config', self.got['/mehl/config'].append, latched()
+        )
 
     def send(self, ns: int, force: Any, omega: Any, twist_ns: int | None = None) -> None:
-        w, _ = convert.input_messages(convert.Sample(ns, np.asarray(force, float), np.asarray(omega, float)))
-        _, t = convert.input_messages(convert.Sample(ns if twist_ns is None else twist_ns, np.zeros(3), np.asarray(omega, float)))
+        w, _ = convert.input_messages(
+            convert.Sample(ns, np.asarray(force, float), np.asarray(omega, float))
+        )
+        _, t = convert.input_messages(
+            convert.Sample(
+                ns if twist_ns is None else twist_ns, np.zeros(3), np.asarray(omega, float)
+            )
+        )
         self.wrench.publish(w)
         self.twist.publish(t)
 
     def connected(self) -> bool:
-        return self.wrench.get_subscription_count() > 0 and self.twist.get_subscription_count() > 0 \
+        return (
+            self.wrench.get_subscription_count() > 0
+            and self.twist.get_subscription_count() > 0
             and all(self.node.count_publishers(t) > 0 for t in self.got)
+        )
 
 
 @pytest.fixture
-def setup(context, spinner):  # noqa: ANN001, ANN201
+def setup(context, spinner):
     node = MehlNode(context=context, parameter_overrides=list(GRID))
     probe = Probe(context)
     spinner.add(node, probe.node)
@@ -61,13 +78,19 @@ LOAD = [100.0, 1500.0, -400.0]
 OMEGA = [0.2, -0.3, 1.5]
 
 
-def test_every_output_answers_with_the_input_stamp(setup) -> None:  # noqa: ANN001
+def test_every_output_answers_with_the_input_stamp(setup) -> None:
     node, probe, spin = setup
     stamps = [1_000_000_000 + k * 15_700_000 for k in range(4)]
     for ns in stamps:
         probe.send(ns, LOAD, OMEGA)
     spin.until(lambda: all(len(probe.got[t]) == 4 for t in probe.got if t != '/mehl/config'))
-    for topic in ('/mehl/state', '/mehl/pressure', '/mehl/wear', '/mehl/eccentricity', '/diagnostics'):
+    for topic in (
+        '/mehl/state',
+        '/mehl/pressure',
+        '/mehl/wear',
+        '/mehl/eccentricity',
+        '/diagnostics',
+    ):
         assert [convert.stamp_ns(m.header.stamp) for m in probe.got[topic]] == stamps, topic
     states = probe.got['/mehl/state']
     assert all(s.converged for s in states)
@@ -79,9 +102,11 @@ def test_every_output_answers_with_the_input_stamp(setup) -> None:  # noqa: ANN0
     N = hip_to_cup(LOAD, P.inclination, P.anteversion)
     s = states[-1]
     assert [s.load_reference.x, s.load_reference.y, s.load_reference.z] == pytest.approx(N)
-    assert np.linalg.norm([s.load.x - N[0], s.load.y - N[1], s.load.z - N[2]]) < P.tol_N * np.linalg.norm(N)
+    assert np.linalg.norm(
+        [s.load.x - N[0], s.load.y - N[1], s.load.z - N[2]]
+    ) < P.tol_N * np.linalg.norm(N)
     wear = [w.volume for w in probe.got['/mehl/wear']]
-    assert all(b >= a for a, b in zip(wear, wear[1:])) and wear[-1] > 0
+    assert all(b >= a for a, b in itertools.pairwise(wear)) and wear[-1] > 0
     grid = probe.got['/mehl/pressure'][-1]
     assert (grid.n_theta, grid.n_phi) == (11, 11) and len(grid.pressure) == 121
     assert probe.got['/diagnostics'][-1].status[0].level == b'\x00'
@@ -89,7 +114,7 @@ def test_every_output_answers_with_the_input_stamp(setup) -> None:  # noqa: ANN0
     assert config['solver']['n_theta'] == 11 and config['node']['wrench_topic'] == '/hip/wrench'
 
 
-def test_nearest_stamp_pairing_within_the_tolerance(setup) -> None:  # noqa: ANN001
+def test_nearest_stamp_pairing_within_the_tolerance(setup) -> None:
     node, probe, spin = setup
     probe.send(2_000_000_000, LOAD, OMEGA, twist_ns=2_000_300_000)  # 0.3 ms apart
     spin.until(lambda: node.count_subscribers('/hip/wrench') > 0)
@@ -99,16 +124,19 @@ def test_nearest_stamp_pairing_within_the_tolerance(setup) -> None:  # noqa: ANN
     assert node.set_parameters([Parameter('sync_tolerance', value=0.001)])[0].successful
     probe.send(2_015_700_000, LOAD, OMEGA, twist_ns=2_015_900_000)
     spin.until(lambda: len(probe.got['/mehl/state']) == 2)
-    assert [convert.stamp_ns(m.header.stamp) for m in probe.got['/mehl/state']] == [2_000_000_000, 2_015_700_000]
+    assert [convert.stamp_ns(m.header.stamp) for m in probe.got['/mehl/state']] == [
+        2_000_000_000,
+        2_015_700_000,
+    ]
 
 
-def test_a_bad_sample_is_answered_and_loses_nothing(setup) -> None:  # noqa: ANN001
+def test_a_bad_sample_is_answered_and_loses_nothing(setup) -> None:
     node, probe, spin = setup
     probe.send(1_000_000_000, LOAD, OMEGA)
     spin.until(lambda: len(probe.got['/mehl/state']) == 1)
     before = node.solver.state.to_arrays()
-    probe.send(1_015_700_000, [0.0, float('nan'), 0.0], OMEGA)   # broken telemetry
-    probe.send(1_000_000_000 - 5_000_000, LOAD, OMEGA)           # stamp going backwards
+    probe.send(1_015_700_000, [0.0, float('nan'), 0.0], OMEGA)  # broken telemetry
+    probe.send(1_000_000_000 - 5_000_000, LOAD, OMEGA)  # stamp going backwards
     spin.until(lambda: len(probe.got['/mehl/state']) == 3)
     bad = probe.got['/mehl/state'][1:]
     assert not bad[0].converged and 'wrench.force' in bad[0].error and 'not finite' in bad[0].error
@@ -123,7 +151,7 @@ def test_a_bad_sample_is_answered_and_loses_nothing(setup) -> None:  # noqa: ANN
     assert len(probe.got['/mehl/pressure']) == 2
 
 
-def test_parameters_are_validated_with_a_reason(context) -> None:  # noqa: ANN001
+def test_parameters_are_validated_with_a_reason(context) -> None:
     node = MehlNode(context=context, parameter_overrides=list(GRID))
     try:
         r = node.set_parameters([Parameter('n_theta', value=21)])[0]
@@ -142,7 +170,7 @@ def test_parameters_are_validated_with_a_reason(context) -> None:  # noqa: ANN00
         node.destroy_node()
 
 
-def test_invalid_startup_parameters_fail_clearly(context) -> None:  # noqa: ANN001
+def test_invalid_startup_parameters_fail_clearly(context) -> None:
     from hip_mehl_ros.errors import HipMehlError
 
     with pytest.raises(HipMehlError, match=r'invalid node parameters: Parameters.n_phi = 3'):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 from pathlib import Path
 
@@ -17,25 +18,42 @@ from solver.gait import make_cycle
 @pytest.fixture(scope='module')
 def short_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
     cycle = make_cycle('opensim-subject01', samples_per_cycle=70)
-    short = cycle.__class__(**{**cycle.__dict__, 'time': cycle.time[:12], 'load': cycle.load[:12],
-                               'omega': cycle.omega[:12], 'angles': cycle.angles[:12]})
+    short = cycle.__class__(
+        **{
+            **cycle.__dict__,
+            'time': cycle.time[:12],
+            'load': cycle.load[:12],
+            'omega': cycle.omega[:12],
+            'angles': cycle.angles[:12],
+        }
+    )
     return bags.write_input_bag(short, tmp_path_factory.mktemp('bags') / 'short')
 
 
 @pytest.fixture(scope='module')
 def results(short_bag: Path, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, object]:
     out = tmp_path_factory.mktemp('results') / 'run'
-    summary = replay(short_bag, out=out, overrides={'n_theta': 15, 'n_phi': 15}, progress=None, window=3)
+    summary = replay(
+        short_bag, out=out, overrides={'n_theta': 15, 'n_phi': 15}, progress=None, window=3
+    )
     return out, summary
 
 
-def test_one_answer_per_input_sample_with_its_stamp(short_bag: Path, results) -> None:  # noqa: ANN001
+def test_one_answer_per_input_sample_with_its_stamp(short_bag: Path, results) -> None:
     out, summary = results
     assert summary.steps == 12 and summary.failed == 0
     data = bags.info(out)
     counts = {t: v['count'] for t, v in data['topics'].items()}
-    assert counts == {'/hip/wrench': 12, '/hip/twist': 12, '/mehl/state': 12, '/mehl/pressure': 12,
-                      '/mehl/wear': 12, '/mehl/eccentricity': 12, '/diagnostics': 12, '/mehl/config': 1}
+    assert counts == {
+        '/hip/wrench': 12,
+        '/hip/twist': 12,
+        '/mehl/state': 12,
+        '/mehl/pressure': 12,
+        '/mehl/wear': 12,
+        '/mehl/eccentricity': 12,
+        '/diagnostics': 12,
+        '/mehl/config': 1,
+    }
     inputs = [s.stamp_ns for s in bags.read_samples(short_bag)]
     for topic in ('/mehl/state', '/mehl/pressure', '/mehl/wear', '/mehl/eccentricity'):
         stamps = [stamp_ns(_attr(m, 'header').stamp) for _, m in _messages(out, topic)]
@@ -44,17 +62,17 @@ def test_one_answer_per_input_sample_with_its_stamp(short_bag: Path, results) ->
     assert [s.stamp_ns for s in bags.read_samples(out)] == inputs
 
 
-def test_wear_is_monotone_and_the_summary_matches_the_bag(results) -> None:  # noqa: ANN001
+def test_wear_is_monotone_and_the_summary_matches_the_bag(results) -> None:
     out, summary = results
     volumes = [m.volume for _, m in _messages(out, '/mehl/wear')]
-    assert all(b >= a for a, b in zip(volumes, volumes[1:])) and volumes[-1] > 0
+    assert all(b >= a for a, b in itertools.pairwise(volumes)) and volumes[-1] > 0
     assert summary.wear_volume == pytest.approx(volumes[-1], rel=1e-12)
     p_max = max(m.p_max for _, m in _messages(out, '/mehl/state'))
     assert summary.p_max == pytest.approx(p_max)
     assert 0.0 < summary.full_film_fraction <= 1.0
 
 
-def test_results_bag_opens_with_both_readers_and_carries_the_config(results) -> None:  # noqa: ANN001
+def test_results_bag_opens_with_both_readers_and_carries_the_config(results) -> None:
     out, _ = results
     from mcap_ros2.reader import read_ros2_messages
 
@@ -64,7 +82,9 @@ def test_results_bag_opens_with_both_readers_and_carries_the_config(results) -> 
     grid = decoded['/mehl/pressure'][-1]
     assert grid.n_theta == 15 and len(grid.film_thickness) == 225
     rosbags_grid = list(_messages(out, '/mehl/pressure'))[-1][1]
-    assert np.array_equal(pressure_fields(rosbags_grid)['pressure'], np.array(grid.pressure).reshape(15, 15))
+    assert np.array_equal(
+        pressure_fields(rosbags_grid)['pressure'], np.array(grid.pressure).reshape(15, 15)
+    )
     config = json.loads(decoded['/mehl/config'][0].data)
     assert config['solver']['n_theta'] == 15 and config['solver']['algorithm'] == 'coupled'
     meta = bags.custom_data(out)
@@ -73,19 +93,26 @@ def test_results_bag_opens_with_both_readers_and_carries_the_config(results) -> 
     assert 'CC BY 3.0' in meta['hip_mehl.input.licence']
 
 
-def test_replaying_the_results_reproduces_them(results, tmp_path: Path) -> None:  # noqa: ANN001
+def test_replaying_the_results_reproduces_them(results, tmp_path: Path) -> None:
     out, _ = results
     config = json.loads(bags.custom_data(out)['hip_mehl.config'])
-    again = replay(out, out=tmp_path / 'again', progress=None,
-                   overrides={'n_theta': config['solver']['n_theta'], 'n_phi': config['solver']['n_phi'],
-                              'first_dt': config['node']['first_dt']})
+    again = replay(
+        out,
+        out=tmp_path / 'again',
+        progress=None,
+        overrides={
+            'n_theta': config['solver']['n_theta'],
+            'n_phi': config['solver']['n_phi'],
+            'first_dt': config['node']['first_dt'],
+        },
+    )
     a = [m.eccentricity for _, m in _messages(out, '/mehl/state')]
     b = [m.eccentricity for _, m in _messages(tmp_path / 'again', '/mehl/state')]
     assert [(v.x, v.y, v.z) for v in a] == [(v.x, v.y, v.z) for v in b]
     assert again.steps == 12
 
 
-def test_existing_output_is_not_overwritten(short_bag: Path, results) -> None:  # noqa: ANN001
+def test_existing_output_is_not_overwritten(short_bag: Path, results) -> None:
     from hip_mehl_ros.errors import HipMehlError
 
     out, _ = results
@@ -93,7 +120,7 @@ def test_existing_output_is_not_overwritten(short_bag: Path, results) -> None:  
         replay(short_bag, out=out, overrides={'n_theta': 9, 'n_phi': 9}, progress=None)
 
 
-def _messages(path: Path, topic: str):  # noqa: ANN202
+def _messages(path: Path, topic: str):
     from rosbags.highlevel import AnyReader
 
     from hip_mehl_ros.typestore import typestore

@@ -9,7 +9,9 @@ from solver import Parameters, hip_to_cup
 from solver.gait import make_cycle
 
 
-def gait_inputs(P: Parameters, samples: int = 70) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
+def gait_inputs(
+    P: Parameters, samples: int = 70
+) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
     """subject01's cycle in the cup frame: loads (k, 3) N, omega (k, 3) rad/s, dt s."""
     c = make_cycle('opensim-subject01', samples_per_cycle=samples)
     N = hip_to_cup(c.load, P.inclination, P.anteversion)

@@ -34,7 +34,7 @@ def test_cross_viscosity_limits_and_derivative() -> None:
 
 
 def test_barus_factor() -> None:
-    mu, dmu_dg, dmu_dp = viscosity(P, np.array([10.0]), np.array([1e7]))
+    mu, _dmu_dg, dmu_dp = viscosity(P, np.array([10.0]), np.array([1e7]))
     mu_eff = effective_viscosity(P, np.array([10.0]))[0]
     assert np.allclose(mu, mu_eff * np.exp(P.alpha_mu * 1e7))
     assert np.allclose(dmu_dp, P.alpha_mu * mu)

@@ -19,8 +19,13 @@ def case(request: pytest.FixtureRequest) -> tuple[StepProblem, np.ndarray, np.nd
     n = np.array([0.1, 0.5, -0.2]) if request.param == 'film' else np.array([0.05, 1.1, 0.1])
     u_w = 1e-9 * rng.random(g.shape)
     prob = StepProblem(
-        P, g, u_w, P.rho_0 * P.clearance * np.ones(g.shape), np.array([0.0, 0.4, 0.0]),
-        np.array([0.3, -0.5, 2.0]), 0.01,
+        P,
+        g,
+        u_w,
+        P.rho_0 * P.clearance * np.ones(g.shape),
+        np.array([0.0, 0.4, 0.0]),
+        np.array([0.3, -0.5, 2.0]),
+        0.01,
     )
     p = np.zeros(g.shape)
     p[1:-1, 1:-1] = 1e6 * rng.random((P.n_theta - 2, P.n_phi - 2))
@@ -29,7 +34,7 @@ def case(request: pytest.FixtureRequest) -> tuple[StepProblem, np.ndarray, np.nd
     return prob, p, n
 
 
-def test_reynolds_jacobian_matches_finite_differences(case) -> None:  # noqa: ANN001
+def test_reynolds_jacobian_matches_finite_differences(case) -> None:
     prob, p, n = case
     st = prob.evaluate(p, n)
     J = prob.jacobian(p, st).toarray()
@@ -41,14 +46,16 @@ def test_reynolds_jacobian_matches_finite_differences(case) -> None:  # noqa: AN
         q_plus, q_minus = p.copy(), p.copy()
         q_plus[1:-1, 1:-1].flat[k] += h
         q_minus[1:-1, 1:-1].flat[k] -= h
-        J_fd[:, k] = (prob.residual(q_plus, prob.evaluate(q_plus, n))
-                      - prob.residual(q_minus, prob.evaluate(q_minus, n))) / (2 * h)
+        J_fd[:, k] = (
+            prob.residual(q_plus, prob.evaluate(q_plus, n))
+            - prob.residual(q_minus, prob.evaluate(q_minus, n))
+        ) / (2 * h)
     scale = np.abs(J_fd).max()
     assert np.abs(J - J_fd).max() < 1e-6 * scale
     assert np.abs(R0).max() > 0  # a non-trivial state
 
 
-def test_eccentricity_derivatives_match_finite_differences(case) -> None:  # noqa: ANN001
+def test_eccentricity_derivatives_match_finite_differences(case) -> None:
     prob, p, n = case
     st = prob.evaluate(p, n)
     dR_dn = residual_d_dn(prob.grid, prob.R, prob.dt, st, p)
@@ -65,7 +72,7 @@ def test_eccentricity_derivatives_match_finite_differences(case) -> None:  # noq
         assert np.allclose(dN_dn[:, k], fdN, rtol=1e-5, atol=1e-6 * np.abs(dN_dn).max() + 1e-9)
 
 
-def test_load_derivative_in_pressure_is_the_quadrature(case) -> None:  # noqa: ANN001
+def test_load_derivative_in_pressure_is_the_quadrature(case) -> None:
     prob, p, n = case
     st = prob.evaluate(p, n)
     dN_dp, _ = load_derivatives(prob.grid, prob.R, st)

@@ -25,7 +25,9 @@ def test_defaults_are_table_1_in_si() -> None:
 def test_k_d_follows_eq_19() -> None:
     P = Parameters()
     R, H, E, nu = P.head_radius + P.clearance, P.cup_thickness, P.young_modulus, P.poisson_ratio
-    expected = R * ((1 + H / R) ** 3 - 1) / (E * (1 / (1 - 2 * nu) + 2 / (1 + nu) * (1 + H / R) ** 3))
+    expected = (
+        R * ((1 + H / R) ** 3 - 1) / (E * (1 / (1 - 2 * nu) + 2 / (1 + nu) * (1 + H / R) ** 3))
+    )
     assert P.k_d == pytest.approx(expected, rel=1e-12)
     assert P.k_d == pytest.approx(4.45e-12, rel=2e-3)  # DESIGN.md section 2
 

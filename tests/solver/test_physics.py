@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -54,7 +56,7 @@ def test_load_quadrature_error_of_the_dry_contact_converges() -> None:
         g = make_grid(nodes, nodes)
         p_t = np.maximum(0.0, (P.boundary_layer - geometric_gap(P, g, n)) / P.k_d)
         errors.append(abs(load(g, P.cup_radius, p_t)[1] - W) / W)
-    assert all(b < a for a, b in zip(errors, errors[1:])), errors
+    assert all(b < a for a, b in itertools.pairwise(errors)), errors
     assert errors[-1] < 2e-3
 
 
@@ -91,7 +93,7 @@ def test_wear_is_monotone_and_linear_in_the_wear_factor() -> None:
             r = s.step(load=N[k], omega=W[k], dt=dt)
             depths.append(r.wear_depth)
             volumes.append(r.wear_volume)
-        assert all(np.all(b >= a) for a, b in zip(depths, depths[1:]))
+        assert all(np.all(b >= a) for a, b in itertools.pairwise(depths))
         assert np.all(np.diff(volumes) >= 0) and volumes[-1] > 0
         runs[k_w] = (depths, volumes)
     d1, v1 = runs[1e-16]

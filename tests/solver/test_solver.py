@@ -5,7 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from solver import ConvergenceError, ParameterError, Parameters, Solver, SolverState, annual_wear_rate
+from solver import (
+    ConvergenceError,
+    ParameterError,
+    Parameters,
+    Solver,
+    SolverState,
+    annual_wear_rate,
+)
 from tests.solver.helpers import gait_inputs
 
 
@@ -28,7 +35,7 @@ def test_short_gait_run_converges_and_balances_the_load() -> None:
     assert 0.1 < annual_wear_rate(r.wear_volume) < 100.0
 
 
-def test_state_round_trip_is_bit_identical(tmp_path) -> None:  # noqa: ANN001
+def test_state_round_trip_is_bit_identical(tmp_path) -> None:
     P = Parameters(n_theta=15, n_phi=15)
     N, W, dt = gait_inputs(P)
     straight = Solver(P)
@@ -58,7 +65,7 @@ def test_failed_step_leaves_the_state_exactly_as_before() -> None:
         s.step(load=N[k], omega=W[k], dt=dt)
     before = s.state.to_arrays()
     s.parameters = P.replace(max_pressure_iterations=1, max_load_iterations=1)
-    with pytest.raises(ConvergenceError, match='did not converge|no descent'):
+    with pytest.raises(ConvergenceError, match=r'did not converge|no descent'):
         s.step(load=N[8] * 3.0, omega=W[8], dt=dt)
     after = s.state.to_arrays()
     assert all(np.array_equal(before[k], after[k]) for k in before)
@@ -76,7 +83,10 @@ def test_failed_step_leaves_the_state_exactly_as_before() -> None:
         ({'load': [0, 1, 0], 'omega': [0, 0, 0], 'dt': 0.0}, r'dt = 0.0: must be a positive'),
         ({'load': [0, 1, 0], 'omega': [0, 0, 0], 'dt': -1.0}, r'dt = -1.0'),
         ({'omega': [0, 0, 0], 'dt': 0.01}, r'exactly one of load='),
-        ({'load': [0, 1, 0], 'eccentricity': [0, 1, 0], 'omega': [0, 0, 0], 'dt': 0.01}, r'exactly one'),
+        (
+            {'load': [0, 1, 0], 'eccentricity': [0, 1, 0], 'omega': [0, 0, 0], 'dt': 0.01},
+            r'exactly one',
+        ),
     ],
 )
 def test_bad_step_input_is_rejected_and_changes_nothing(kwargs: dict, match: str) -> None:
@@ -90,7 +100,9 @@ def test_bad_step_input_is_rejected_and_changes_nothing(kwargs: dict, match: str
 def test_restore_rejects_a_state_of_another_grid() -> None:
     s = Solver(Parameters(n_theta=9, n_phi=9))
     other = Solver(Parameters(n_theta=11, n_phi=11)).state
-    with pytest.raises(ParameterError, match=r'state.pressure has shape \(11, 11\), grid is \(9, 9\)'):
+    with pytest.raises(
+        ParameterError, match=r'state.pressure has shape \(11, 11\), grid is \(9, 9\)'
+    ):
         s.restore(other)
 
 
@@ -104,9 +116,13 @@ def test_coupled_and_reference_algorithms_agree() -> None:
         s = Solver(P.replace(algorithm=algorithm))
         runs[algorithm] = [s.step(load=N[k], omega=W[k], dt=dt) for k in range(20)]
     solves = {a: sum(r.linear_solves for r in rs) for a, rs in runs.items()}
-    for a, b in zip(runs['coupled'], runs['reference']):
-        assert np.linalg.norm(a.eccentricity - b.eccentricity) <= 1e-3 * np.linalg.norm(b.eccentricity)
+    for a, b in zip(runs['coupled'], runs['reference'], strict=False):
+        assert np.linalg.norm(a.eccentricity - b.eccentricity) <= 1e-3 * np.linalg.norm(
+            b.eccentricity
+        )
         assert a.p_max == pytest.approx(b.p_max, rel=0.01)
         assert a.h_min == pytest.approx(b.h_min, rel=0.02)
-    assert runs['coupled'][-1].wear_volume == pytest.approx(runs['reference'][-1].wear_volume, rel=0.01)
+    assert runs['coupled'][-1].wear_volume == pytest.approx(
+        runs['reference'][-1].wear_volume, rel=0.01
+    )
     assert solves['coupled'] < solves['reference'] / 2

@@ -1,0 +1,199 @@
+"""Solver benchmark: step times, real-time factor, iterations, memory, agreement.
+
+    python -m bench.solver [--grids 50,100,200] [--cycles 1] [--reference-steps 20] [--tol-N 1e-3]
+
+Runs the subject01 gait (70 steps per cycle, cup frame) for each algorithm and grid in a
+subprocess of its own (so that peak RSS is that configuration's), and prints one table:
+algorithm, grid, steps, median and p95 step time, real-time factor (sample period / median
+step time), Newton iterations and linear solves per step, peak RSS, and agreement with the
+reference algorithm on the steps both ran (eccentricity, p_max, h_min, wear per cycle).
+Times are wall-clock on a shared machine: compare ratios measured in one run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+SAMPLES_PER_CYCLE = 70
+
+
+def worker(algorithm: str, n: int, steps: int, tol_N: float) -> dict:
+    """Run ``steps`` gait steps; returns timings and per-step answers."""
+    from solver import Parameters, Solver, hip_to_cup
+    from solver.gait import make_cycle
+
+    P = Parameters(n_theta=n, n_phi=n, algorithm=algorithm, tol_N=tol_N)
+    cycles = -(-steps // SAMPLES_PER_CYCLE)
+    c = make_cycle('opensim-subject01', samples_per_cycle=SAMPLES_PER_CYCLE, cycles=cycles)
+    N = hip_to_cup(c.load, P.inclination, P.anteversion)
+    W = hip_to_cup(c.omega, P.inclination, P.anteversion)
+    dt = c.period / SAMPLES_PER_CYCLE
+    s = Solver(P)
+    times, its, solves, ecc, p_max, h_min, vol, rss = [], [], [], [], [], [], [], []
+    for k in range(steps):
+        t = time.perf_counter()
+        r = s.step(load=N[k], omega=W[k], dt=dt)
+        times.append(time.perf_counter() - t)
+        its.append(r.iterations)
+        solves.append(r.linear_solves)
+        ecc.append(r.eccentricity.tolist())
+        p_max.append(r.p_max)
+        h_min.append(r.h_min)
+        vol.append(r.wear_volume)
+        if (k + 1) % SAMPLES_PER_CYCLE == 0:
+            rss.append(_rss_mb())
+    return {
+        'algorithm': algorithm,
+        'n': n,
+        'dt': dt,
+        'times': times,
+        'iterations': its,
+        'solves': solves,
+        'eccentricity': ecc,
+        'p_max': p_max,
+        'h_min': h_min,
+        'wear_volume': vol,
+        'peak_rss_mb': _peak_rss_mb(),
+        'rss_per_cycle_mb': rss,
+    }
+
+
+def _peak_rss_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def _rss_mb() -> float:
+    with open('/proc/self/statm') as f:
+        return int(f.read().split()[1]) * resource.getpagesize() / 2**20
+
+
+def _run(algorithm: str, n: int, steps: int, tol_N: float) -> dict:
+    cmd = [
+        sys.executable,
+        '-m',
+        'bench.solver',
+        '--worker',
+        algorithm,
+        str(n),
+        str(steps),
+        repr(tol_N),
+    ]
+    out = subprocess.run(cmd, capture_output=True, text=True, check=True)
+    return json.loads(out.stdout.splitlines()[-1])
+
+
+def agreement(run: dict, ref: dict) -> dict[str, float]:
+    """Worst per-step differences of ``run`` from ``ref`` over the steps both ran."""
+    k = min(len(run['times']), len(ref['times']))
+    e, er = np.array(run['eccentricity'][:k]), np.array(ref['eccentricity'][:k])
+    rel = lambda a, b: float(
+        np.max(np.abs(np.array(a[:k]) - np.array(b[:k])) / np.abs(np.array(b[:k])))
+    )
+    per_cycle = lambda r: r['wear_volume'][k - 1] / (k / SAMPLES_PER_CYCLE)
+    return {
+        'steps': k,
+        'eccentricity': float(np.max(np.linalg.norm(e - er, axis=1) / np.linalg.norm(er, axis=1))),
+        'p_max': rel(run['p_max'], ref['p_max']),
+        'h_min': rel(run['h_min'], ref['h_min']),
+        'wear': abs(per_cycle(run) - per_cycle(ref)) / per_cycle(ref),
+    }
+
+
+def table(runs: list[dict], refs: dict[int, dict]) -> str:
+    head = (
+        '| algorithm | grid | steps | median ms | p95 ms | RTF | its/step | solves/step '
+        '| peak RSS MB '
+        '| vs reference: n | p_max | h_min | wear/cycle (steps) |'
+    )
+    lines = [head, '|' + '---|' * 13]
+    for r in runs:
+        t = np.array(r['times']) * 1e3
+        med = float(np.median(t))
+        ref = refs.get(r['n'])
+        if ref is not None and ref is not r:
+            a = agreement(r, ref)
+            agree = (
+                f'{a["eccentricity"]:.1e} | {a["p_max"]:.1e} | {a["h_min"]:.1e} '
+                f'| {a["wear"]:.1e} ({a["steps"]})'
+            )
+        else:
+            agree = '- | - | - | -'
+        lines.append(
+            f'| {r["algorithm"]} | {r["n"]}x{r["n"]} | {len(t)} | {med:.1f} '
+            f'| {np.percentile(t, 95):.1f} '
+            f'| {r["dt"] * 1e3 / med:.3f} | {np.mean(r["iterations"]):.1f} '
+            f'| {np.mean(r["solves"]):.1f} '
+            f'| {r["peak_rss_mb"]:.0f} | {agree} |'
+        )
+    return '\n'.join(lines)
+
+
+def exponent(runs: list[dict], algorithm: str) -> float | None:
+    pts = [(r['n'] ** 2, np.median(r['times'])) for r in runs if r['algorithm'] == algorithm]
+    if len(pts) < 2:
+        return None
+    x, y = np.log(np.array(pts)).T
+    return float(np.polyfit(x, y, 1)[0])
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(
+        prog='python -m bench.solver',
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument('--grids', default='50,100,200')
+    p.add_argument('--cycles', type=int, default=1, help='gait cycles of the default algorithm')
+    p.add_argument(
+        '--reference-steps', type=int, default=20, help='steps of the reference algorithm'
+    )
+    p.add_argument('--reference-grids', default='50,100', help='grids the reference runs on')
+    p.add_argument('--tol-N', type=float, default=1e-3, help='load tolerance of both algorithms')
+    p.add_argument(
+        '--worker', nargs=4, metavar=('ALG', 'N', 'STEPS', 'TOL_N'), help=argparse.SUPPRESS
+    )
+    args = p.parse_args(argv)
+    if args.worker:
+        alg, n, steps, tol = args.worker
+        print(json.dumps(worker(alg, int(n), int(steps), float(tol))))
+        return 0
+    grids = [int(g) for g in args.grids.split(',')]
+    ref_grids = [int(g) for g in args.reference_grids.split(',') if g]
+    runs, refs = [], {}
+    for n in grids:
+        runs.append(_run('coupled', n, args.cycles * SAMPLES_PER_CYCLE, args.tol_N))
+        print(f'# coupled {n}x{n} done', file=sys.stderr, flush=True)
+        if n in ref_grids:
+            refs[n] = _run('reference', n, args.reference_steps, args.tol_N)
+            runs.append(refs[n])
+            print(f'# reference {n}x{n} done', file=sys.stderr, flush=True)
+    print(table(runs, refs))
+    e = exponent(runs, 'coupled')
+    if e is not None:
+        print(f'\ncoupled: time per step ~ nodes^{e:.2f} (fit over {args.grids})')
+    for r in runs:
+        if len(r['rss_per_cycle_mb']) > 1:
+            print(
+                f'{r["algorithm"]} {r["n"]}x{r["n"]}: RSS after each cycle (MB): '
+                + ', '.join(f'{x:.0f}' for x in r['rss_per_cycle_mb'])
+            )
+    for n, ref in refs.items():
+        run = next(r for r in runs if r['n'] == n and r['algorithm'] == 'coupled')
+        k = len(ref['times'])
+        speed = np.median(ref['times']) / np.median(run['times'][:k])
+        print(
+            f'{n}x{n}: coupled is {speed:.1f}x faster than reference per step '
+            f'(median, first {k} steps)'
+        )
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
