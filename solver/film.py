@@ -9,6 +9,7 @@ quantity at a node depends only on that node's pressure, so the derivatives are 
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -64,13 +65,25 @@ class LocalState(NamedTuple):
     """(nt, np) sliding speed, m/s, eq. (25)."""
     coeffs: Coefficients
     d_dp: Coefficients
-    """Derivatives with respect to the node's own fluid pressure, per Pa."""
-    d_dn: Coefficients
-    """Derivatives with respect to n, each field (3, nt, np)."""
+    """Derivatives with respect to the node's own fluid pressure, per Pa (eqs. (32)-(35))."""
     dpt_dp: Array
     """(nt, np) d p_t / d p: 1 in the film, 0 in contact."""
     dpt_dn: Array
     """(3, nt, np) d p_t / d n."""
+    vary: Callable[[Array | float, Array, Array, Array], Coefficients]
+    """Chain rule (32)-(35) for a variation (dp, dh, dU_theta, dU_phi) of the inputs."""
+    velocity_dn: Callable[[], tuple[Array, Array, Array]]
+    """Returns (3, nt, np) dh/dn, dU_theta/dn, dU_phi/dn (inputs of
+    :func:`eccentricity_derivatives`), computed on demand."""
+
+
+def eccentricity_derivatives(st: LocalState) -> Coefficients:
+    """Derivatives of the coefficients with respect to n, each field (3, nt, np).
+
+    Only the outer Newton step needs them, so they are computed on demand.
+    """
+    dh_dn, dUt_dn, dUp_dn = st.velocity_dn()
+    return st.vary(0.0, dh_dn, dUt_dn, dUp_dn)
 
 
 def geometric_gap(P: Parameters, grid: Grid, n: Array) -> Array:
@@ -109,16 +122,11 @@ def local_state(P: Parameters, grid: Grid, p: Array, u_w: Array, kin: Kinematics
     e = c * n
     e_dot = c * (n - kin.n_prev) / kin.dt
     a = e_dot - np.cross(w, e)
-    w_x_r = np.cross(w[:, None, None], r_hat, axis=0)
-    W_t = np.einsum('knm,knm->nm', w_x_r, e_t)
-    W_p = np.einsum('knm,knm->nm', w_x_r, e_p)
+    # (w x r_hat) . e_theta = w . (r_hat x e_theta) = w . e_phi, and likewise -w . e_theta
+    W_t = np.tensordot(w, e_p, axes=1)
+    W_p = -np.tensordot(w, e_t, axes=1)
     U_t = 0.5 * (np.tensordot(a, e_t, axes=1) + (R - h) * W_t)
     U_p = 0.5 * (np.tensordot(a, e_p, axes=1) + (R - h) * W_p)
-    # dU/dn at fixed h: 1/2 c [e_hat_k / dt - (e_hat x w)_k]
-    t_x_w = np.cross(e_t, w[:, None, None], axis=0)
-    p_x_w = np.cross(e_p, w[:, None, None], axis=0)
-    dUt_dn = 0.5 * c * (e_t / kin.dt - t_x_w) - 0.5 * W_t * dh_dn
-    dUp_dn = 0.5 * c * (e_p / kin.dt - p_x_w) - 0.5 * W_p * dh_dn
     dUt_dp = -0.5 * W_t * dh_dp
     dUp_dp = -0.5 * W_p * dh_dp
     # fluid (5)-(7)
@@ -143,6 +151,14 @@ def local_state(P: Parameters, grid: Grid, p: Array, u_w: Array, kin: Kinematics
             df, sin_t * (d_rh * U_t + rho * h * dUt), d_rh * U_p + rho * h * dUp, d_rh
         )
 
+    def velocity_dn() -> tuple[Array, Array, Array]:
+        # dU/dn at fixed h: 1/2 c [e_hat_k / dt - (e_hat x w)_k], plus the lever arm via h
+        t_x_w = np.cross(e_t, w[:, None, None], axis=0)
+        p_x_w = np.cross(e_p, w[:, None, None], axis=0)
+        dUt_dn = 0.5 * c * (e_t / kin.dt - t_x_w) - 0.5 * W_t * dh_dn
+        dUp_dn = 0.5 * c * (e_p / kin.dt - p_x_w) - 0.5 * W_p * dh_dn
+        return dh_dn, dUt_dn, dUp_dn
+
     return LocalState(
         h=h,
         h0=h0,
@@ -152,7 +168,8 @@ def local_state(P: Parameters, grid: Grid, p: Array, u_w: Array, kin: Kinematics
         v_sl=v_sl,
         coeffs=coeffs,
         d_dp=vary(1.0, dh_dp, dUt_dp, dUp_dp),
-        d_dn=vary(0.0, dh_dn, dUt_dn, dUp_dn),
         dpt_dp=dpt_dp,
         dpt_dn=dpt_dn,
+        vary=vary,
+        velocity_dn=velocity_dn,
     )

@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse as sp
 from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
@@ -44,6 +45,12 @@ class Grid:
     """Row index of each stored entry of the Reynolds Jacobian (interior numbering)."""
     cols: NDArray[np.int64]
     """Column index of each stored entry."""
+    csc_indices: NDArray[np.int32]
+    """Row indices of the Jacobian in CSC storage (fixed pattern)."""
+    csc_indptr: NDArray[np.int32]
+    """Column pointers of the Jacobian in CSC storage."""
+    csc_order: NDArray[np.int64]
+    """Permutation taking pattern-ordered values to CSC-ordered values."""
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -69,6 +76,10 @@ def make_grid(n_theta: int, n_phi: int) -> Grid:
     interior = np.zeros((n_theta, n_phi), dtype=bool)
     interior[1:-1, 1:-1] = True
     rows, cols = _five_point_pattern(n_theta - 2, n_phi - 2)
+    m = (n_theta - 2) * (n_phi - 2)
+    ones = np.arange(1, rows.size + 1, dtype=float)
+    slot = sp.coo_matrix((ones, (rows, cols)), shape=(m, m)).tocsc()
+    slot.sort_indices()
     return Grid(
         theta=theta,
         phi=phi,
@@ -83,6 +94,9 @@ def make_grid(n_theta: int, n_phi: int) -> Grid:
         interior=interior,
         rows=rows,
         cols=cols,
+        csc_indices=slot.indices.astype(np.int32),
+        csc_indptr=slot.indptr.astype(np.int32),
+        csc_order=slot.data.astype(np.int64) - 1,
     )
 
 

@@ -18,12 +18,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
 from solver.errors import ConvergenceError
 from solver.film import Kinematics, LocalState, local_state
 from solver.grid import Grid
+from solver.linear import factorize
 from solver.parameters import Parameters
 from solver.reynolds import jacobian, load, load_derivatives, residual, residual_d_dn
 
@@ -112,12 +112,9 @@ class StepProblem:
         return jacobian(self.grid, self.R, self.dt, st, p)
 
     @staticmethod
-    def factorize(J: sp.spmatrix) -> spla.SuperLU:
-        """Sparse LU of a Reynolds Jacobian. Its pattern is the structurally symmetric
-        5-point stencil, so the columns are ordered by minimum degree on ``A^T + A`` (about
-        half the fill of the default COLAMD). Partial pivoting stays on: contact rows are
-        1e-4..1e-8 the size of film rows."""
-        return spla.splu(J, permc_spec='MMD_AT_PLUS_A')
+    def solve(J: sp.csc_matrix, b: Array) -> Array:
+        """``J^-1 b`` (b of shape (n,) or (n, k)) by sparse LU."""
+        return np.asarray(factorize(J).solve(b))
 
     def load(self, st: LocalState) -> Array:
         return load(self.grid, self.R, st.p_t)
@@ -176,7 +173,7 @@ def solve_pressure(
     history_res: list[float] = []
     limit = max_iterations or P.max_pressure_iterations
     for _ in range(limit):
-        dp = prob.factorize(prob.jacobian(p, st)).solve(-prob.residual(p, st))
+        dp = prob.solve(prob.jacobian(p, st), -prob.residual(p, st))
         hist.pressure_solves += 1
         for _ in range(MAX_HALVINGS):
             p_new = prob.with_interior(p, p[1:-1, 1:-1].ravel() + lam * dp, st)
@@ -311,10 +308,10 @@ def solve_coupled(
 
     def direction(sol: Solution, F: Array, hist: History) -> tuple[Array, Callable[[Array], Array]]:
         st, p = sol.state, sol.p
-        X = prob.factorize(prob.jacobian(p, st)).solve(residual_d_dn(grid, prob.R, prob.dt, st, p))
+        X = prob.solve(prob.jacobian(p, st), residual_d_dn(grid, prob.R, prob.dt, st, p))
         hist.pressure_solves += 1
         dN_dp, dN_dn = load_derivatives(grid, prob.R, st)
-        dn = -np.linalg.solve(dN_dn - dN_dp @ X, F)
+        dn = np.asarray(-np.linalg.solve(dN_dn - dN_dp @ X, F), dtype=float)
         return dn, lambda step: prob.with_interior(p, p[1:-1, 1:-1].ravel() - X @ step)
 
     return _outer_newton(prob, N_ref, trials, p0, direction)

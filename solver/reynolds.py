@@ -21,7 +21,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from solver.film import Coefficients, LocalState
+from solver.film import Coefficients, LocalState, eccentricity_derivatives
 from solver.grid import Grid
 
 Array = NDArray[np.float64]
@@ -107,13 +107,13 @@ def jacobian_data(grid: Grid, R: float, dt: float, state: LocalState, p: Array) 
 def jacobian(grid: Grid, R: float, dt: float, state: LocalState, p: Array) -> sp.csc_matrix:
     """Analytic Jacobian ``dR/dp`` (n_unknowns x n_unknowns), CSC."""
     n = grid.n_unknowns
-    data = jacobian_data(grid, R, dt, state, p)
-    return sp.csc_matrix((data, (grid.rows, grid.cols)), shape=(n, n))
+    data = jacobian_data(grid, R, dt, state, p)[grid.csc_order]
+    return sp.csc_matrix((data, grid.csc_indices, grid.csc_indptr), shape=(n, n))
 
 
 def residual_d_dn(grid: Grid, R: float, dt: float, state: LocalState, p: Array) -> Array:
     """``dR/dn`` at fixed fluid pressure, (n_unknowns, 3)."""
-    d = state.d_dn
+    d = eccentricity_derivatives(state)
     cols = []
     for k in range(3):
         ck = Coefficients(d.f[k], d.u_theta[k], d.u_phi[k], d.u_t[k])
