@@ -86,7 +86,10 @@ def _run(algorithm: str, n: int, steps: int, tol_N: float) -> dict:
         str(steps),
         repr(tol_N),
     ]
-    out = subprocess.run(cmd, capture_output=True, text=True, check=True)
+    # one core: no BLAS or OpenMP threads (SuperLU itself is sequential)
+    threads = {'OMP_NUM_THREADS': '1', 'OPENBLAS_NUM_THREADS': '1', 'MKL_NUM_THREADS': '1'}
+    env = {**os.environ, **threads}
+    out = subprocess.run(cmd, capture_output=True, text=True, check=True, env=env)
     return json.loads(out.stdout.splitlines()[-1])
 
 

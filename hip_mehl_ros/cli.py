@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import signal
 import sys
 from pathlib import Path
 from typing import Any
 
 from hip_mehl_ros.env import ensure_ros_environment
 from hip_mehl_ros.errors import HipMehlError
+from hip_mehl_ros.session import interruptible, ros_session, spin_until_interrupted
 from solver import ALGORITHMS, SolverError
 from solver.gait import SOURCES
 
@@ -141,7 +141,7 @@ def _run(args: argparse.Namespace) -> int:
             overrides['n_theta'], overrides['n_phi'] = args.grid
         if args.algorithm:
             overrides['algorithm'] = args.algorithm
-        signal.signal(signal.SIGTERM, _sigterm)
+        interruptible()
         summary = replay(
             args.bag, out=args.out, overrides=overrides, progress=None if args.quiet else sys.stderr
         )
@@ -160,10 +160,6 @@ def _run(args: argparse.Namespace) -> int:
                 print(f'--- {t / 1e9:.9f}\n{bags.dumps(m)}')
         return 0
     return _bridge(args)
-
-
-def _sigterm(signum: int, frame: Any) -> None:
-    raise KeyboardInterrupt
 
 
 def _make_bag(args: argparse.Namespace) -> int:
@@ -205,43 +201,25 @@ def _make_bag(args: argparse.Namespace) -> int:
 
 
 def _node(args: argparse.Namespace) -> int:
-    import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
 
-    from hip_mehl_ros.node import OUTPUT_TOPICS, MehlNode, latched, reliable
-    from hip_mehl_ros.recorder import Recorder
+    from hip_mehl_ros.node import MehlNode
+    from hip_mehl_ros.recorder import Recorder, recorded_topics
 
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    nodes: list[Any] = []
-    recorder = None
-    signal.signal(signal.SIGTERM, _sigterm)
-    try:
-        node = MehlNode(
-            context=context,
-            parameter_overrides=[Parameter(k, value=v) for k, v in _params(args.param).items()],
-        )
+    interruptible()
+    with ros_session() as (context, nodes):
+        overrides = [Parameter(k, value=v) for k, v in _params(args.param).items()]
+        node = MehlNode(context=context, parameter_overrides=overrides)
         nodes.append(node)
         if args.record:
-            depth = int(node.get_parameter('qos_depth').value)
-            topics = {
-                '/hip/wrench': ('geometry_msgs/msg/WrenchStamped', reliable(depth)),
-                '/hip/twist': ('geometry_msgs/msg/TwistStamped', reliable(depth)),
-            }
-            topics.update(
-                {
-                    t: (k, latched() if t.endswith('config') else reliable(depth))
-                    for t, k in OUTPUT_TOPICS.items()
-                }
+            topics = recorded_topics(int(node.get_parameter('qos_depth').value))
+            config = json.dumps(node.config(), sort_keys=True)
+            nodes.append(
+                Recorder(
+                    args.record, topics, context=context, custom_data={'hip_mehl.config': config}
+                )
             )
-            recorder = Recorder(
-                args.record,
-                topics,
-                context=context,
-                custom_data={'hip_mehl.config': json.dumps(node.config(), sort_keys=True)},
-            )
-            nodes.append(recorder)
         executor = SingleThreadedExecutor(context=context)
         for n in nodes:
             executor.add_node(n)
@@ -249,28 +227,16 @@ def _node(args: argparse.Namespace) -> int:
             'hip-mehl node: waiting for /hip/wrench and /hip/twist (Ctrl-C to stop)',
             file=sys.stderr,
         )
-        try:
-            executor.spin()
-        except KeyboardInterrupt:
-            pass
+        spin_until_interrupted(executor)
         print(f'hip-mehl node: {node.steps} steps, {node.failures} failed', file=sys.stderr)
-    finally:
-        if recorder is not None:
-            recorder.close()
-        for n in nodes:
-            n.destroy_node()
-        rclpy.try_shutdown(context=context)
     return 0
 
 
 def _bridge(args: argparse.Namespace) -> int:
-    import rclpy
-
     from hip_mehl_ros.bridge import run_bridge
 
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    try:
+    with ros_session() as (context, _):
+        epoch = round(args.epoch * 1e9)
         if args.file:
             try:
                 stream = args.file.open()
@@ -284,14 +250,10 @@ def _bridge(args: argparse.Namespace) -> int:
                     context=context,
                     realtime=True,
                     speed=args.speed,
-                    epoch_ns=round(args.epoch * 1e9),
+                    epoch_ns=epoch,
                 )
         else:
-            report = run_bridge(
-                sys.stdin, source='<stdin>', context=context, epoch_ns=round(args.epoch * 1e9)
-            )
-    finally:
-        rclpy.try_shutdown(context=context)
+            report = run_bridge(sys.stdin, source='<stdin>', context=context, epoch_ns=epoch)
     print(
         f'hip-mehl bridge: published {report.published} samples, '
         f'skipped {len(report.skipped)} malformed line(s)',

@@ -22,6 +22,20 @@ from hip_mehl_ros.typestore import typestore
 HEADERLESS = {'std_msgs/msg/String'}
 
 
+def recorded_topics(depth: int) -> dict[str, tuple[str, QoSProfile]]:
+    """Everything a run records: the two input topics and every output of the node."""
+    from hip_mehl_ros.bags import TWIST_TOPIC, TWIST_TYPE, WRENCH_TOPIC, WRENCH_TYPE
+    from hip_mehl_ros.node import CONFIG_TOPIC, OUTPUT_TOPICS, latched, reliable
+
+    topics = {
+        WRENCH_TOPIC: (WRENCH_TYPE, reliable(depth)),
+        TWIST_TOPIC: (TWIST_TYPE, reliable(depth)),
+    }
+    for topic, kind in OUTPUT_TOPICS.items():
+        topics[topic] = (kind, latched() if topic == CONFIG_TOPIC else reliable(depth))
+    return topics
+
+
 def cdr_stamp_ns(raw: bytes) -> int:
     """Header stamp of a serialised stamped message: the first field after the 4-byte
     encapsulation (little- or big-endian CDR), ns."""

@@ -13,8 +13,8 @@ from typing import Any, TextIO
 import numpy as np
 
 from hip_mehl_ros import bags
-from hip_mehl_ros.env import ensure_ros_environment
 from hip_mehl_ros.errors import HipMehlError
+from hip_mehl_ros.session import ros_session
 from solver import annual_wear_rate
 from solver.reynolds import volume as wear_volume
 
@@ -77,14 +77,12 @@ def replay(
     holds the input topics, every output topic, ``/mehl/config`` and, in its metadata, the
     configuration and the input bag's provenance.
     """
-    ensure_ros_environment()
-    import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
 
-    from hip_mehl_ros.node import OUTPUT_TOPICS, STATE_TOPIC, MehlNode, latched, reliable
+    from hip_mehl_ros.node import STATE_TOPIC, MehlNode
     from hip_mehl_ros.player import Player
-    from hip_mehl_ros.recorder import Recorder
+    from hip_mehl_ros.recorder import Recorder, recorded_topics
 
     bag = Path(bag)
     samples = bags.read_samples(bag)
@@ -99,31 +97,19 @@ def replay(
         params['first_dt'] = (samples[1].stamp_ns - samples[0].stamp_ns) / 1e9
     out = Path(out) if out is not None else default_out(bag)
     out.parent.mkdir(parents=True, exist_ok=True)
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    nodes: list[Any] = []
-    recorder = None
     start = time.perf_counter()
-    try:
-        node = MehlNode(
-            context=context, parameter_overrides=[Parameter(k, value=v) for k, v in params.items()]
-        )
+    with ros_session() as (context, nodes):
+        overrides_ = [Parameter(k, value=v) for k, v in params.items()]
+        node = MehlNode(context=context, parameter_overrides=overrides_)
+        nodes.append(node)
         depth = int(node.get_parameter('qos_depth').value)
-        topics = {
-            bags.WRENCH_TOPIC: (bags.WRENCH_TYPE, reliable(depth)),
-            bags.TWIST_TOPIC: (bags.TWIST_TYPE, reliable(depth)),
-        }
-        topics.update(
-            {
-                t: (k, latched() if t.endswith('config') else reliable(depth))
-                for t, k in OUTPUT_TOPICS.items()
-            }
-        )
+        topics = recorded_topics(depth)
         custom = {f'hip_mehl.input.{k.removeprefix("hip_mehl.")}': v for k, v in provenance.items()}
         custom['hip_mehl.input_bag'] = str(bag)
         recorder = Recorder(out, topics, context=context, custom_data=custom)
+        nodes.append(recorder)
         player = Player(samples, context=context, window=window, depth=depth)
-        nodes = [node, recorder, player]
+        nodes.append(player)
         executor = SingleThreadedExecutor(context=context)
         for n in nodes:
             executor.add_node(n)
@@ -158,19 +144,9 @@ def replay(
             'the recorder to receive every message',
         )
         summary = _summary(out, player.answers, node, samples, time.perf_counter() - start)
-        recorder.set_custom_data(
-            'hip_mehl.summary',
-            json.dumps(
-                {k: (str(v) if isinstance(v, Path) else v) for k, v in summary.__dict__.items()}
-            ),
-        )
+        fields = {k: (str(v) if isinstance(v, Path) else v) for k, v in summary.__dict__.items()}
+        recorder.set_custom_data('hip_mehl.summary', json.dumps(fields))
         return summary
-    finally:
-        if recorder is not None:
-            recorder.close()
-        for n in nodes:
-            n.destroy_node()
-        rclpy.try_shutdown(context=context)
 
 
 def _wait(executor: Any, condition: Any, timeout: float, what: str) -> None:

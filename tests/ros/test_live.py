@@ -1,0 +1,86 @@
+"""The live path as users wire it: ``hip-mehl node --record`` fed by ``hip-mehl bridge``,
+two processes discovering each other on this host; SIGTERM leaves a readable recording."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+from hip_mehl_msgs.msg import State
+
+from hip_mehl_ros import bags
+from hip_mehl_ros.node import reliable
+
+HIP_MEHL = [sys.executable, '-c', 'import sys; from hip_mehl_ros.cli import main; sys.exit(main())']
+
+
+def test_bridge_to_node_to_recording(tmp_path: Path, context: Any, spinner: Any) -> None:
+    import rclpy
+
+    stream = tmp_path / 'implant.csv'
+    rows = ['t,fx,fy,fz,wx,wy,wz']
+    rows += [f'{k * 0.0157:.4f},{20 + k},{1200 + 40 * k},-300,0.1,-0.2,1.2' for k in range(8)]
+    rows.insert(4, 'garbage line')
+    stream.write_text('\n'.join(rows) + '\n')
+    record = tmp_path / 'live'
+    listener = rclpy.create_node('listener', context=context)
+    states: list[Any] = []
+    listener.create_subscription(State, '/mehl/state', states.append, reliable(100))
+    spinner.add(listener)
+    node = subprocess.Popen(
+        [
+            *HIP_MEHL,
+            'node',
+            '--param',
+            'n_theta=11',
+            '--param',
+            'n_phi=11',
+            '--record',
+            str(record),
+        ],
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        spinner.until(lambda: listener.count_publishers('/mehl/state') > 0, timeout=30)
+        bridge = subprocess.run(
+            [*HIP_MEHL, 'bridge', str(stream), '--speed', '0'],
+            capture_output=True,
+            text=True,
+            timeout=60,
+            check=False,
+        )
+        assert bridge.returncode == 0, bridge.stderr
+        assert 'published 8 samples, skipped 1 malformed line(s)' in bridge.stderr
+        assert f'{stream}:5: malformed line skipped' in bridge.stderr
+        spinner.until(lambda: len(states) == 8, timeout=60)
+        assert all(s.converged for s in states)
+    finally:
+        time.sleep(0.5)  # let the recorder take the last messages
+        node.send_signal(signal.SIGTERM)
+        _, err = node.communicate(timeout=30)
+    assert node.returncode == 0, err
+    assert '8 steps, 0 failed' in err
+    data = bags.info(record)
+    assert data['topics']['/mehl/state']['count'] == 8
+    assert data['topics']['/hip/wrench']['count'] == 8
+    stamps = [s.stamp_ns for s in bags.read_samples(record)]
+    assert stamps == [round(k * 0.0157e9) for k in range(8)]
+
+
+@pytest.mark.parametrize(
+    'args', [['replay', '/nonexistent/bag'], ['bag', 'echo', '/nonexistent', '/x']]
+)
+def test_command_line_errors_are_one_line(args: list[str]) -> None:
+    out = subprocess.run(
+        [*HIP_MEHL, *args], capture_output=True, text=True, timeout=60, check=False
+    )
+    assert out.returncode == 2
+    assert out.stderr.strip().startswith(f'hip-mehl {args[0]}:')
+    assert 'not a rosbag2 directory' in out.stderr
+    assert 'Traceback' not in out.stderr
