@@ -84,3 +84,27 @@ def test_command_line_errors_are_one_line(args: list[str]) -> None:
     assert out.stderr.strip().startswith(f'hip-mehl {args[0]}:')
     assert 'not a rosbag2 directory' in out.stderr
     assert 'Traceback' not in out.stderr
+
+
+def test_interrupted_replay_keeps_a_readable_bag(tmp_path: Path) -> None:
+    bag = Path(__file__).resolve().parents[2] / 'bags' / 'subject01-10cycles'
+    out = tmp_path / 'partial'
+    proc = subprocess.Popen(
+        [*HIP_MEHL, 'replay', str(bag), '--grid', '9x9', '--out', str(out)],
+        stderr=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    assert proc.stderr is not None
+    for line in proc.stderr:  # progress lines: stop once some steps are through
+        if line.startswith('[') and int(line[1:].split('/')[0]) >= 70:
+            break
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert 'interrupted' in err
+    data = bags.info(out)
+    answered = data['topics']['/mehl/state']['count']
+    assert 70 <= answered < 700
+    assert data['topics']['/hip/wrench']['count'] >= answered
+    assert 'hip_mehl.config' in data['custom_data']
