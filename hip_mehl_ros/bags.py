@@ -8,7 +8,6 @@ rad/s), one pair per solver step with equal header stamps.
 from __future__ import annotations
 
 import json
-import shutil
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -197,8 +196,3 @@ def to_plain(m: Any) -> Any:
 def dumps(data: Any) -> str:
     """JSON text of plain data (NaN kept as NaN)."""
     return json.dumps(data, indent=1, allow_nan=True)
-
-
-def copy_bag(src: str | Path, dst: str | Path) -> None:
-    """Copy a bag directory."""
-    shutil.copytree(src, dst)
