@@ -14,7 +14,7 @@ import numpy as np
 
 from hip_mehl_ros import bags
 from hip_mehl_ros.errors import HipMehlError
-from hip_mehl_ros.session import ros_session
+from hip_mehl_ros.session import check_interrupt, ros_session
 from solver import annual_wear_rate
 from solver.reynolds import volume as wear_volume
 
@@ -124,7 +124,8 @@ def replay(
         reported = 0
         every = max(1, len(samples) // 20)
         while not player.done:
-            executor.spin_once(timeout_sec=1.0)
+            executor.spin_once(timeout_sec=0.2)
+            check_interrupt()
             if progress is not None and player.answered - reported >= every:
                 reported = player.answered
                 _progress(progress, player, start)
@@ -156,6 +157,7 @@ def _wait(executor: Any, condition: Any, timeout: float, what: str) -> None:
             msg = f'timed out after {timeout:.0f} s waiting for {what}'
             raise HipMehlError(msg)
         executor.spin_once(timeout_sec=0.05)
+        check_interrupt()
 
 
 def _progress(stream: TextIO, player: Any, start: float) -> None:

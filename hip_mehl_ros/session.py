@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import signal
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
@@ -16,8 +17,8 @@ def ros_session() -> Iterator[tuple[Any, list[Any]]]:
 
     On exit, also by an exception or Ctrl-C, recordings are closed first (their bags stay
     readable), then every node is destroyed and the context shut down. rclpy's own signal
-    handlers are not installed: SIGINT and SIGTERM reach Python (as KeyboardInterrupt, see
-    :func:`interruptible`), so the teardown above runs.
+    handlers are not installed: SIGINT and SIGTERM are ours (see :func:`interruptible`), so
+    the teardown above runs.
     """
     ensure_ros_environment()
     import rclpy
@@ -38,19 +39,33 @@ def ros_session() -> Iterator[tuple[Any, list[Any]]]:
         rclpy.try_shutdown(context=context)
 
 
-def _raise_interrupt(signum: int, frame: object) -> None:
-    raise KeyboardInterrupt
+_STOP = threading.Event()
+
+
+def _request_stop(signum: int, frame: object) -> None:
+    _STOP.set()
 
 
 def interruptible() -> None:
-    """Make SIGTERM behave like Ctrl-C (KeyboardInterrupt) in this process."""
-    signal.signal(signal.SIGTERM, _raise_interrupt)
+    """Route SIGINT and SIGTERM to a stop request in this process.
+
+    The handler only sets a flag: raising from it could land inside rclpy's C++ calls,
+    where a KeyboardInterrupt turns into an unrelated RuntimeError. Loops call
+    :func:`check_interrupt` between spin slices instead.
+    """
+    _STOP.clear()
+    signal.signal(signal.SIGINT, _request_stop)
+    signal.signal(signal.SIGTERM, _request_stop)
+
+
+def check_interrupt() -> None:
+    """Raise KeyboardInterrupt if a stop was requested (between spin slices)."""
+    if _STOP.is_set():
+        raise KeyboardInterrupt
 
 
 def spin_until_interrupted(executor: Any, slice_s: float = 0.2) -> None:
-    """Spin in short slices, so that a signal is handled within ``slice_s``."""
-    try:
-        while True:
-            executor.spin_once(timeout_sec=slice_s)
-    except KeyboardInterrupt:
-        return
+    """Spin in short slices until a stop is requested (handled within ``slice_s``, or
+    after the solver step in progress)."""
+    while not _STOP.is_set():
+        executor.spin_once(timeout_sec=slice_s)

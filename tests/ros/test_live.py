@@ -105,6 +105,8 @@ def test_interrupted_replay_keeps_a_readable_bag(tmp_path: Path) -> None:
     assert 'interrupted' in err
     data = bags.info(out)
     answered = data['topics']['/mehl/state']['count']
-    assert 70 <= answered < 700
+    # progress reported 70 answers; the recorder may lag by the messages still in flight
+    # (the player keeps at most 4 samples outstanding)
+    assert 70 - 4 <= answered < 700
     assert data['topics']['/hip/wrench']['count'] >= answered
     assert 'hip_mehl.config' in data['custom_data']
