@@ -8,6 +8,7 @@ rad/s), one pair per solver step with equal header stamps.
 from __future__ import annotations
 
 import json
+import struct
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -196,3 +197,48 @@ def to_plain(m: Any) -> Any:
 def dumps(data: Any) -> str:
     """JSON text of plain data (NaN kept as NaN)."""
     return json.dumps(data, indent=1, allow_nan=True)
+
+
+def repair(path: str | Path, out: str | Path | None = None) -> tuple[Path, int]:
+    """Recover a bag whose recording process died without closing it (e.g. SIGKILL).
+
+    Such a directory has an ``.mcap`` without its summary and no ``metadata.yaml``; every
+    chunk written before the kill is still in the file. The records are read as a stream
+    up to the first incomplete one and copied into a new bag ``out`` (default
+    ``<path>-repaired``). Returns the new path and the number of messages recovered.
+    """
+    from mcap.exceptions import McapError
+    from mcap.records import Channel, Message, Schema
+    from mcap.stream_reader import StreamReader
+
+    path = Path(path)
+    files = sorted(path.glob('*.mcap'))
+    if not files:
+        msg = f'{path}: no .mcap file to repair'
+        raise HipMehlError(msg)
+    out = Path(out) if out is not None else path.with_name(f'{path.name}-repaired')
+    store = typestore()
+    writer = open_writer(out)
+    schemas: dict[int, str] = {}
+    conns: dict[int, Any] = {}
+    count = 0
+    try:
+        for file in files:
+            with file.open('rb') as stream:
+                try:
+                    for record in StreamReader(stream).records:
+                        if isinstance(record, Schema):
+                            schemas[record.id] = record.name
+                        elif isinstance(record, Channel) and record.id not in conns:
+                            kind = schemas.get(record.schema_id, '')
+                            conns[record.id] = writer.add_connection(
+                                record.topic, kind, typestore=store
+                            )
+                        elif isinstance(record, Message) and record.channel_id in conns:
+                            writer.write(conns[record.channel_id], record.log_time, record.data)
+                            count += 1
+                except (McapError, EOFError, ValueError, struct.error):
+                    pass  # the file ends in the middle of the chunk being written
+    finally:
+        writer.close()
+    return out, count

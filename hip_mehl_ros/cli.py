@@ -103,6 +103,9 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument('bag', type=Path)
     be.add_argument('topic')
     be.add_argument('-n', '--limit', type=int, default=None)
+    bp = bsub.add_parser('repair', help='recover a bag whose recording process was killed')
+    bp.add_argument('bag', type=Path)
+    bp.add_argument('--out', type=Path, default=None, help='default: <bag>-repaired')
 
     br = sub.add_parser('bridge', help='publish an implant data stream (CSV lines) as topics')
     br.add_argument(
@@ -155,6 +158,9 @@ def _run(args: argparse.Namespace) -> int:
         if args.bag_command == 'info':
             data = bags.info(args.bag)
             print(json.dumps(data, indent=1) if args.json else bags.format_info(data))
+        elif args.bag_command == 'repair':
+            out, count = bags.repair(args.bag, args.out)
+            print(f'recovered {count} messages into {out}')
         else:
             for t, m in bags.echo(args.bag, args.topic, args.limit):
                 print(f'--- {t / 1e9:.9f}\n{bags.dumps(m)}')

@@ -92,3 +92,48 @@ def test_bag_info_and_echo_commands(capsys: pytest.CaptureFixture[str]) -> None:
     assert text.count('---') == 2 and '"angular"' in text
     assert main(['bag', 'info', str(bag.parent / 'missing')]) == 2
     assert 'not a rosbag2 directory' in capsys.readouterr().err
+
+
+def test_repair_recovers_a_killed_recording(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import shutil
+
+    from hip_mehl_msgs.msg import PressureGrid
+    from rclpy.serialization import serialize_message
+
+    from hip_mehl_ros.convert import floats, pressure_fields
+    from hip_mehl_ros.typestore import typestore
+
+    writer = bags.open_writer(tmp_path / 'rec')
+    conn = writer.add_connection(
+        '/mehl/pressure', 'hip_mehl_msgs/msg/PressureGrid', typestore=typestore()
+    )
+    for k in range(200):
+        m = PressureGrid()
+        m.header.stamp.sec = k
+        m.n_theta = m.n_phi = 41
+        m.pressure = floats(np.full(41 * 41, float(k)))
+        m.contact_pressure = m.film_thickness = floats(np.zeros(41 * 41))
+        writer.write(conn, k * 1_000_000_000, serialize_message(m))
+    # the recording process dies here: what is on disk is all there is
+    shutil.copytree(tmp_path / 'rec', tmp_path / 'killed')
+    writer.close()
+    killed = tmp_path / 'killed'
+    assert not (killed / 'metadata.yaml').exists()
+    with pytest.raises(HipMehlError, match='not a rosbag2 directory'):
+        bags.info(killed)
+    assert main(['bag', 'repair', str(killed)]) == 0
+    assert 'recovered' in capsys.readouterr().out
+    repaired = tmp_path / 'killed-repaired'
+    data = bags.info(repaired)
+    count = data['topics']['/mehl/pressure']['count']
+    assert 100 <= count < 200  # every complete 1 MiB chunk; the one being written is lost
+    from rosbags.highlevel import AnyReader
+
+    with AnyReader([repaired], default_typestore=typestore()) as reader:
+        values = [
+            pressure_fields(reader.deserialize(raw, c.msgtype))['pressure'][0, 0]
+            for c, _, raw in reader.messages()
+        ]
+    assert values == [float(k) for k in range(count)]
