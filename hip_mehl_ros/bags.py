@@ -166,9 +166,13 @@ def format_info(data: dict[str, Any]) -> str:
 
 
 def echo(
-    path: str | Path, topic: str, limit: int | None = None
+    path: str | Path, topic: str, limit: int | None = None, arrays: bool = True
 ) -> Iterator[tuple[int, dict[str, Any]]]:
-    """``(log time ns, message as plain data)`` of one topic, in order."""
+    """``(log time ns, message as plain data)`` of one topic, in order.
+
+    With ``arrays=False`` numeric arrays are shown as ``'<float64[n]>'`` (like
+    ``ros2 topic echo --no-arr``).
+    """
     with _reader(path) as reader:
         conns = [c for c in reader.connections if c.topic == topic]
         if not conns:
@@ -178,17 +182,18 @@ def echo(
         for k, (conn, t, raw) in enumerate(reader.messages(connections=conns)):
             if limit is not None and k >= limit:
                 return
-            yield t, to_plain(reader.deserialize(raw, conn.msgtype))
+            yield t, to_plain(reader.deserialize(raw, conn.msgtype), arrays)
 
 
-def to_plain(m: Any) -> Any:
+def to_plain(m: Any, arrays: bool = True) -> Any:
     """A rosbags message -> nested dicts, lists and numbers (for printing as JSON/YAML)."""
     if hasattr(m, '__dataclass_fields__'):
-        return {k: to_plain(getattr(m, k)) for k in m.__dataclass_fields__ if k != '__msgtype__'}
+        fields = m.__dataclass_fields__
+        return {k: to_plain(getattr(m, k), arrays) for k in fields if k != '__msgtype__'}
     if isinstance(m, np.ndarray):
-        return m.tolist()
+        return m.tolist() if arrays else f'<{m.dtype}[{m.size}]>'
     if isinstance(m, (list, tuple)):
-        return [to_plain(x) for x in m]
+        return [to_plain(x, arrays) for x in m]
     if isinstance(m, (np.floating, np.integer)):
         return m.item()
     return m

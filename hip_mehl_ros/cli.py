@@ -103,6 +103,7 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument('bag', type=Path)
     be.add_argument('topic')
     be.add_argument('-n', '--limit', type=int, default=None)
+    be.add_argument('--no-arr', action='store_true', help='show arrays as <type[size]>')
     bp = bsub.add_parser('repair', help='recover a bag whose recording process was killed')
     bp.add_argument('bag', type=Path)
     bp.add_argument('--out', type=Path, default=None, help='default: <bag>-repaired')
@@ -162,7 +163,7 @@ def _run(args: argparse.Namespace) -> int:
             out, count = bags.repair(args.bag, args.out)
             print(f'recovered {count} messages into {out}')
         else:
-            for t, m in bags.echo(args.bag, args.topic, args.limit):
+            for t, m in bags.echo(args.bag, args.topic, args.limit, arrays=not args.no_arr):
                 print(f'--- {t / 1e9:.9f}\n{bags.dumps(m)}')
         return 0
     return _bridge(args)

@@ -133,3 +133,14 @@ def _messages(path: Path, topic: str):
 
 def _attr(m: object, name: str) -> object:
     return getattr(m, name)
+
+
+def test_echo_without_arrays(results, capsys: pytest.CaptureFixture[str]) -> None:
+    from hip_mehl_ros.cli import main
+
+    out, _ = results
+    assert main(['bag', 'echo', str(out), '/mehl/pressure', '-n', '1', '--no-arr']) == 0
+    text = capsys.readouterr().out
+    assert '"pressure": "<float64[225]>"' in text and '"n_theta": 15' in text
+    assert main(['bag', 'echo', str(out), '/mehl/pressure', '-n', '1']) == 0
+    assert len(capsys.readouterr().out) > 20 * len(text)
