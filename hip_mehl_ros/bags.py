@@ -25,6 +25,8 @@ WRENCH_TOPIC = '/hip/wrench'
 TWIST_TOPIC = '/hip/twist'
 WRENCH_TYPE = 'geometry_msgs/msg/WrenchStamped'
 TWIST_TYPE = 'geometry_msgs/msg/TwistStamped'
+VECTOR_FIELDS = ('eccentricity', 'load', 'load_reference', 'omega')
+"""Vector3 fields of hip_mehl_msgs/State exported by :func:`export`."""
 
 
 def open_writer(path: Path) -> Any:
@@ -247,3 +249,72 @@ def repair(path: str | Path, out: str | Path | None = None) -> tuple[Path, int]:
     finally:
         writer.close()
     return out, count
+
+
+def export(path: str | Path, out: str | Path, fields: bool = False) -> dict[str, Any]:
+    """Write a results bag's time series (and, with ``fields``, the grids) to ``.npz``.
+
+    One row per ``/mehl/state`` message (every input sample): ``t`` (s), ``eccentricity``,
+    ``load``, ``load_reference``, ``omega`` (k, 3), ``p_max`` (Pa), ``h_min`` (m), ``regime``,
+    ``converged``, ``iterations``, ``step_time`` (s); from ``/mehl/wear`` (NaN for failed
+    steps) ``wear_volume`` (m^3), ``annual_rate`` (mm^3/year), ``max_depth`` (m). With
+    ``fields``: ``pressure``, ``contact_pressure``, ``film_thickness``, ``wear_depth``
+    (k, n_theta, n_phi) and the grid ``theta``, ``phi`` (rad). Returns the arrays.
+    """
+    from hip_mehl_ros.convert import pressure_fields, stamp_ns, wear_depth
+
+    states: list[Any] = []
+    wear: dict[int, Any] = {}
+    grids: dict[int, Any] = {}
+    wanted = {'/mehl/state', '/mehl/wear', *(('/mehl/pressure',) if fields else ())}
+    with _reader(path) as reader:
+        conns = [c for c in reader.connections if c.topic in wanted]
+        if '/mehl/state' not in {c.topic for c in conns}:
+            msg = f'{path}: no /mehl/state topic; not a hip-mehl results bag'
+            raise HipMehlError(msg)
+        for conn, _, raw in reader.messages(connections=conns):
+            m = reader.deserialize(raw, conn.msgtype)
+            ns = stamp_ns(m.header.stamp)
+            if conn.topic == '/mehl/state':
+                states.append(m)
+            elif conn.topic == '/mehl/wear':
+                wear[ns] = m
+            else:
+                grids[ns] = m
+    stamps = [stamp_ns(s.header.stamp) for s in states]
+    nan = float('nan')
+    data: dict[str, Any] = {
+        't': np.array(stamps, dtype=float) / 1e9,
+        **{
+            name: _vectors(states, name)
+            for name in ('eccentricity', 'load', 'load_reference', 'omega')
+        },
+        'p_max': np.array([s.p_max for s in states]),
+        'h_min': np.array([s.h_min for s in states]),
+        'regime': np.array([s.regime for s in states], dtype=np.uint8),
+        'converged': np.array([s.converged for s in states], dtype=bool),
+        'iterations': np.array([s.iterations for s in states], dtype=np.int64),
+        'step_time': np.array([s.step_time for s in states]),
+        'wear_volume': np.array([wear[k].volume if k in wear else nan for k in stamps]),
+        'annual_rate': np.array([wear[k].annual_rate if k in wear else nan for k in stamps]),
+        'max_depth': np.array([wear[k].max_depth if k in wear else nan for k in stamps]),
+    }
+    if fields and grids:
+        first = next(iter(grids.values()))
+        shape = (int(first.n_theta), int(first.n_phi))
+        empty = np.full(shape, nan)
+        per = [pressure_fields(grids[k]) if k in grids else None for k in stamps]
+        for name in ('pressure', 'contact_pressure', 'film_thickness'):
+            data[name] = np.stack([p[name] if p is not None else empty for p in per])
+        data['wear_depth'] = np.stack([wear_depth(wear[k]) if k in wear else empty for k in stamps])
+        data['theta'] = np.linspace(first.theta_min, first.theta_max, shape[0])
+        data['phi'] = np.linspace(first.phi_min, first.phi_max, shape[1])
+    np.savez_compressed(out, **data)
+    return data
+
+
+def _vectors(messages: list[Any], name: str) -> Any:
+    """(k, 3) array of the ``geometry_msgs/Vector3`` field ``name`` of each message."""
+    return np.array(
+        [[getattr(m, name).x, getattr(m, name).y, getattr(m, name).z] for m in messages]
+    )

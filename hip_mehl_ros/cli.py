@@ -104,6 +104,10 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument('topic')
     be.add_argument('-n', '--limit', type=int, default=None)
     be.add_argument('--no-arr', action='store_true', help='show arrays as <type[size]>')
+    bx = bsub.add_parser('export', help='time series (and fields) of a results bag to .npz')
+    bx.add_argument('bag', type=Path)
+    bx.add_argument('--out', type=Path, required=True, help='the .npz file to write')
+    bx.add_argument('--fields', action='store_true', help='also the pressure, film and wear grids')
     bp = bsub.add_parser('repair', help='recover a bag whose recording process was killed')
     bp.add_argument('bag', type=Path)
     bp.add_argument('--out', type=Path, default=None, help='default: <bag>-repaired')
@@ -159,6 +163,9 @@ def _run(args: argparse.Namespace) -> int:
         if args.bag_command == 'info':
             data = bags.info(args.bag)
             print(json.dumps(data, indent=1) if args.json else bags.format_info(data))
+        elif args.bag_command == 'export':
+            data = bags.export(args.bag, args.out, fields=args.fields)
+            print(f'wrote {args.out}: {len(data["t"])} steps, arrays {", ".join(sorted(data))}')
         elif args.bag_command == 'repair':
             out, count = bags.repair(args.bag, args.out)
             print(f'recovered {count} messages into {out}')

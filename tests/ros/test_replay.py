@@ -144,3 +144,18 @@ def test_echo_without_arrays(results, capsys: pytest.CaptureFixture[str]) -> Non
     assert '"pressure": "<float64[225]>"' in text and '"n_theta": 15' in text
     assert main(['bag', 'echo', str(out), '/mehl/pressure', '-n', '1']) == 0
     assert len(capsys.readouterr().out) > 20 * len(text)
+
+
+def test_export_to_npz(results, tmp_path: Path) -> None:
+    from hip_mehl_ros.cli import main
+
+    out, summary = results
+    assert main(['bag', 'export', str(out), '--out', str(tmp_path / 'run.npz'), '--fields']) == 0
+    with np.load(tmp_path / 'run.npz') as d:
+        assert d['t'].shape == (12,) and d['eccentricity'].shape == (12, 3)
+        assert d['pressure'].shape == (12, 15, 15) and d['theta'][-1] == pytest.approx(np.pi)
+        assert d['p_max'].max() == pytest.approx(summary.p_max)
+        assert d['wear_volume'][-1] == pytest.approx(summary.wear_volume)
+        p_t = d['pressure'] + d['contact_pressure']
+        assert np.allclose(p_t.max(axis=(1, 2)), d['p_max'])
+        assert np.all(np.diff(d['wear_volume']) >= 0) and d['converged'].all()
