@@ -25,7 +25,10 @@ def _grid(text: str) -> tuple[int, int]:
 
 
 def _params(values: list[str]) -> dict[str, Any]:
-    """``name=value`` pairs; values parsed as JSON where they can be (numbers, true)."""
+    """``name=value`` pairs; values parsed as JSON where they can be (numbers, true), in the
+    type the node declares for each name."""
+    from hip_mehl_ros.node import as_declared
+
     out: dict[str, Any] = {}
     for item in values:
         name, sep, raw = item.partition('=')
@@ -36,14 +39,7 @@ def _params(values: list[str]) -> dict[str, Any]:
             out[name] = json.loads(raw)
         except json.JSONDecodeError:
             out[name] = raw
-        if isinstance(out[name], int) and name not in (
-            'n_theta',
-            'n_phi',
-            'qos_depth',
-            'max_pressure_iterations',
-            'max_load_iterations',
-        ):
-            out[name] = float(out[name])
+        out[name] = as_declared(name, out[name])
     return out
 
 

@@ -39,6 +39,18 @@ NODE_DEFAULTS: dict[str, Any] = {
 }
 """The node's own parameters: topics, QoS depth, pairing tolerance (s), dt of the first
 sample (s), and the gait period used for the annual wear projection (s)."""
+DECLARED: dict[str, Any] = {**Parameters().to_dict(), **NODE_DEFAULTS}
+"""Every parameter the node declares, with its default (which fixes its type)."""
+
+
+def as_declared(name: str, value: Any) -> Any:
+    """``value`` in the type the node declares for ``name``: an integer given for a
+    floating-point parameter (``clearance=1``) becomes a float; others pass unchanged."""
+    if isinstance(DECLARED.get(name), float) and type(value) is int:
+        return float(value)
+    return value
+
+
 CONFIG_TOPIC = '/mehl/config'
 STATE_TOPIC = '/mehl/state'
 OUTPUT_TOPICS = {
@@ -101,8 +113,7 @@ class MehlNode(Node):
         name: str = 'hip_mehl',
     ) -> None:
         super().__init__(name, context=context, parameter_overrides=parameter_overrides or [])
-        defaults = Parameters().to_dict()
-        for key, value in {**defaults, **NODE_DEFAULTS}.items():
+        for key, value in DECLARED.items():
             self.declare_parameter(key, value, ParameterDescriptor(read_only=key in READ_ONLY))
         try:
             self.solver = Solver(self._solver_parameters({}))

@@ -13,6 +13,7 @@ from typing import Any, TextIO
 import numpy as np
 
 from hip_mehl_ros import bags
+from hip_mehl_ros.convert import stamp_ns
 from hip_mehl_ros.errors import HipMehlError
 from hip_mehl_ros.session import check_interrupt, ros_session
 from solver import annual_wear_rate
@@ -165,7 +166,7 @@ def _progress(stream: TextIO, player: Any, start: float) -> None:
     last = player.answers[-1]
     rate = (time.perf_counter() - start) / n
     stream.write(
-        f'[{n:>5}/{total}] t = {last.header.stamp.sec + last.header.stamp.nanosec * 1e-9:8.4f} s  '
+        f'[{n:>5}/{total}] t = {stamp_ns(last.header.stamp) / 1e9:8.4f} s  '
         f'p_max = {last.p_max / 1e6:7.3f} MPa  {rate:.3f} s/step  ETA {rate * (total - n):.0f} s\n'
     )
     stream.flush()
@@ -175,10 +176,11 @@ def _summary(
     out: Path, answers: list[Any], node: Any, samples: list[Any], wall: float
 ) -> ReplaySummary:
     ok = [m for m in answers if m.converged]
-    t = np.array([m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in ok])
+    t = np.array([stamp_ns(m.header.stamp) / 1e9 for m in ok])
     p = np.array([m.p_max for m in ok])
     h = np.array([m.h_min for m in ok])
     k = int(np.argmax(p)) if p.size else 0
+    full = [m.regime == m.REGIME_FULL_FILM for m in ok]
     period = float(node.get_parameter('cycle_period').value)
     span = (samples[-1].stamp_ns - samples[0].stamp_ns) / 1e9 + float(
         node.get_parameter('first_dt').value
@@ -194,7 +196,7 @@ def _summary(
         p_max=float(p[k]) if p.size else float('nan'),
         p_max_time=float(t[k]) if t.size else float('nan'),
         h_min=float(h.min()) if h.size else float('nan'),
-        full_film_fraction=float(np.mean([m.regime == 0 for m in ok])) if ok else float('nan'),
+        full_film_fraction=float(np.mean(full)) if ok else float('nan'),
         cycles=cycles,
         wear_volume=volume,
         wear_per_cycle=per_cycle,

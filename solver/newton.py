@@ -149,7 +149,7 @@ def solve_pressure(
     """Relaxed Newton (38) on the fluid pressure at fixed eccentricity ``n``.
 
     The update is projected onto p >= 0 (cavitation). Three safeguards the paper does not
-    state, both below its relaxation lambda_r (39):
+    state, all below its relaxation lambda_r (39):
 
     * while an update would leave a non-finite state or reach
       ``Parameters.pressure_cap``, the step is halved (squeeze-dominated start-up);
