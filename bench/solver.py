@@ -5,8 +5,9 @@
 Runs the subject01 gait (70 steps per cycle, cup frame) for each algorithm and grid in a
 subprocess of its own (so that peak RSS is that configuration's), and prints one table:
 algorithm, grid, steps, median and p95 step time, real-time factor (sample period / median
-step time), Newton iterations and linear solves per step, peak RSS, and agreement with the
-reference algorithm on the steps both ran (eccentricity, p_max, h_min, wear per cycle).
+step time), Newton iterations, linear solves and LU factorisations per step, peak RSS, and
+agreement with the reference algorithm on the steps both ran (eccentricity, p_max, h_min,
+wear per cycle).
 Times are wall-clock on a shared machine: compare ratios measured in one run.
 """
 
@@ -37,13 +38,14 @@ def worker(algorithm: str, n: int, steps: int, tol_N: float) -> dict:
     W = hip_to_cup(c.omega, P.inclination, P.anteversion)
     dt = c.period / SAMPLES_PER_CYCLE
     s = Solver(P)
-    times, its, solves, ecc, p_max, h_min, vol, rss = [], [], [], [], [], [], [], []
+    times, its, solves, facts, ecc, p_max, h_min, vol, rss = [], [], [], [], [], [], [], [], []
     for k in range(steps):
         t = time.perf_counter()
         r = s.step(load=N[k], omega=W[k], dt=dt)
         times.append(time.perf_counter() - t)
         its.append(r.iterations)
         solves.append(r.linear_solves)
+        facts.append(r.factorizations)
         ecc.append(r.eccentricity.tolist())
         p_max.append(r.p_max)
         h_min.append(r.h_min)
@@ -57,6 +59,7 @@ def worker(algorithm: str, n: int, steps: int, tol_N: float) -> dict:
         'times': times,
         'iterations': its,
         'solves': solves,
+        'factorizations': facts,
         'eccentricity': ecc,
         'p_max': p_max,
         'h_min': h_min,
@@ -116,7 +119,7 @@ def table(runs: list[dict], refs: dict[int, dict]) -> str:
         '| peak RSS MB '
         '| vs reference: n | p_max | h_min | wear/cycle (steps) |'
     )
-    lines = [head, '|' + '---|' * 13]
+    lines = [head, '|' + '---|' * 14]
     for r in runs:
         t = np.array(r['times']) * 1e3
         med = float(np.median(t))
@@ -133,7 +136,7 @@ def table(runs: list[dict], refs: dict[int, dict]) -> str:
             f'| {r["algorithm"]} | {r["n"]}x{r["n"]} | {len(t)} | {med:.1f} '
             f'| {np.percentile(t, 95):.1f} '
             f'| {r["dt"] * 1e3 / med:.3f} | {np.mean(r["iterations"]):.1f} '
-            f'| {np.mean(r["solves"]):.1f} '
+            f'| {np.mean(r["solves"]):.1f} | {np.mean(r["factorizations"]):.1f} '
             f'| {r["peak_rss_mb"]:.0f} | {agree} |'
         )
     return '\n'.join(lines)

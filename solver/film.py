@@ -64,8 +64,9 @@ class LocalState(NamedTuple):
     v_sl: Array
     """(nt, np) sliding speed, m/s, eq. (25)."""
     coeffs: Coefficients
-    d_dp: Coefficients
-    """Derivatives with respect to the node's own fluid pressure, per Pa (eqs. (32)-(35))."""
+    d_dp: Callable[[], Coefficients]
+    """Returns the derivatives with respect to the node's own fluid pressure, per Pa
+    (eqs. (32)-(35)); computed on demand, only the Jacobian needs them."""
     dpt_dp: Array
     """(nt, np) d p_t / d p: 1 in the film, 0 in contact."""
     dpt_dn: Array
@@ -167,7 +168,7 @@ def local_state(P: Parameters, grid: Grid, p: Array, u_w: Array, kin: Kinematics
         p_t=p_t,
         v_sl=v_sl,
         coeffs=coeffs,
-        d_dp=vary(1.0, dh_dp, dUt_dp, dUp_dp),
+        d_dp=lambda: vary(1.0, dh_dp, dUt_dp, dUp_dp),
         dpt_dp=dpt_dp,
         dpt_dn=dpt_dn,
         vary=vary,

@@ -1,11 +1,12 @@
-"""Newton iterations of one time step: eqs. (38)-(39), (41)-(43), and the coupled scheme.
+"""Nested Newton iterations of one time step: eqs. (38)-(39), (41)-(43).
 
 * :func:`solve_pressure` - relaxed Newton on the fluid pressure for a given eccentricity,
   with cavitation projection (38) and the relaxation law (39).
 * :func:`solve_reference` - the paper's inverse problem: an outer Newton on n with the
   forward-difference Jacobian (42), each evaluation a full :func:`solve_pressure`.
-* :func:`solve_coupled` - one Newton on (p, n) together: the load rows are bordered onto
-  the Reynolds Jacobian, so dN/dn comes from the same sparse factorisation.
+* :func:`solve_nested` - the same nesting with the exact load Jacobian: the load rows are
+  bordered onto the Reynolds Jacobian, so dN/dn comes from the same sparse factorisation.
+  The default algorithm (:mod:`solver.coupled`) falls back to it.
 
 Convergence is judged on the total pressure p_t and on the load (DESIGN.md section 4): in
 contact zones the fluid part p is weakly determined while p_t is fixed by the geometry.
@@ -21,9 +22,9 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from solver.errors import ConvergenceError
-from solver.film import Kinematics, LocalState, local_state
+from solver.film import Kinematics, LocalState, geometric_gap, local_state
 from solver.grid import Grid
-from solver.linear import factorize
+from solver.linear import Factorization, factorize
 from solver.parameters import Parameters
 from solver.reynolds import jacobian, load, load_derivatives, residual, residual_d_dn
 
@@ -51,6 +52,8 @@ class History:
     """Relative load error |N - N_ref| / |N_ref| (-), inverse problem only."""
     pressure_solves: int = 0
     """Linear solves with the Reynolds Jacobian."""
+    factorizations: int = 0
+    """Sparse LU factorisations of the Reynolds Jacobian (a solve may reuse one)."""
 
 
 @dataclass
@@ -61,6 +64,8 @@ class Solution:
     n: Array
     state: LocalState
     history: History
+    factor: Factorization | None = None
+    """The last factorisation of the Reynolds Jacobian, when the algorithm keeps it."""
 
 
 def relaxation(P: Parameters, n_norm: float) -> float:
@@ -119,21 +124,31 @@ class StepProblem:
     def load(self, st: LocalState) -> Array:
         return load(self.grid, self.R, st.p_t)
 
-    def with_interior(self, p: Array, values: Array, st: LocalState | None = None) -> Array:
+    def with_interior(
+        self, p: Array, values: Array, st: LocalState | None = None, n: Array | None = None
+    ) -> Array:
         """``p`` with its interior replaced by ``values`` (flat), projected onto
         ``0 <= p <= pressure_cap`` (cavitation (38) and the overflow guard).
 
         With the current state ``st``, a node in contact moves at most just past its
-        switch point: there p_t equals the pressure ``(Delta_b - h_g - u_w) / k_d`` at which
-        the film opens, and the fluid pressure, weakly determined while h is pinned at
+        switch point, the pressure ``(Delta_b - h_g - u_w) / k_d`` at which the film opens
+        (there p_t equals it): the fluid pressure, weakly determined while h is pinned at
         Delta_b, would otherwise jump across the switch and back. Past it, the next
-        iteration sees the film linearisation.
+        iteration sees the film linearisation. When the update also moves the eccentricity
+        to ``n``, the switch point is the one of the new rigid gap ``h_g(n)``; the old one
+        would hold the node in contact.
         """
         out = p.copy()
-        inner = values.reshape(out[1:-1, 1:-1].shape)
+        I = (slice(1, -1), slice(1, -1))
+        inner = values.reshape(out[I].shape)
         if st is not None:
-            I = (slice(1, -1), slice(1, -1))
-            switch = st.p_t[I] * (1.0 + SWITCH_MARGIN) + SWITCH_MARGIN
+            if n is None:
+                opens = st.p_t[I]
+            else:
+                P = self.P
+                h_rigid = geometric_gap(P, self.grid, n)[I] + self.u_w[I]
+                opens = np.maximum((P.boundary_layer - h_rigid) / P.k_d, 0.0)
+            switch = opens * (1.0 + SWITCH_MARGIN) + SWITCH_MARGIN
             inner = np.where(st.film[I], inner, np.minimum(inner, switch))
         out[1:-1, 1:-1] = np.clip(inner, 0.0, self.P.pressure_cap)
         return out
@@ -175,6 +190,7 @@ def solve_pressure(
     for _ in range(limit):
         dp = prob.solve(prob.jacobian(p, st), -prob.residual(p, st))
         hist.pressure_solves += 1
+        hist.factorizations += 1
         for _ in range(MAX_HALVINGS):
             p_new = prob.with_interior(p, p[1:-1, 1:-1].ravel() + lam * dp, st)
             st_new = prob.evaluate(p_new, n)
@@ -225,7 +241,12 @@ the starting pressure of the trial solve at ``n + dn``."""
 
 
 def _outer_newton(
-    prob: StepProblem, N_ref: Array, trials: tuple[Array, ...], p0: Array, direction: Direction
+    prob: StepProblem,
+    N_ref: Array,
+    trials: tuple[Array, ...],
+    p0: Array,
+    direction: Direction,
+    hist: History,
 ) -> Solution:
     """Newton on the eccentricity (43) until the load error is within ``tol_N``.
 
@@ -233,7 +254,6 @@ def _outer_newton(
     load error grows (at most ``MAX_HALVINGS`` times).
     """
     P = prob.P
-    hist = History()
     scale = _load_scale(N_ref)
     sol = _first_solution(prob, trials, p0, hist)
     F = prob.load(sol.state) - N_ref
@@ -289,11 +309,15 @@ def solve_reference(
             J_F[:, j] = (prob.load(sol_j.state) - N_ref - F) / step
         return np.asarray(-np.linalg.solve(J_F, F), dtype=float), lambda dn: sol.p
 
-    return _outer_newton(prob, N_ref, trials, p0, direction)
+    return _outer_newton(prob, N_ref, trials, p0, direction, History())
 
 
-def solve_coupled(
-    prob: StepProblem, N_ref: Array, trials: tuple[Array, ...], p0: Array
+def solve_nested(
+    prob: StepProblem,
+    N_ref: Array,
+    trials: tuple[Array, ...],
+    p0: Array,
+    history: History | None = None,
 ) -> Solution:
     """Newton on n with the exact load Jacobian from the Reynolds factorisation.
 
@@ -310,8 +334,11 @@ def solve_coupled(
         st, p = sol.state, sol.p
         X = prob.solve(prob.jacobian(p, st), residual_d_dn(grid, prob.R, prob.dt, st, p))
         hist.pressure_solves += 1
+        hist.factorizations += 1
         dN_dp, dN_dn = load_derivatives(grid, prob.R, st)
         dn = np.asarray(-np.linalg.solve(dN_dn - dN_dp @ X, F), dtype=float)
         return dn, lambda step: prob.with_interior(p, p[1:-1, 1:-1].ravel() - X @ step)
 
-    return _outer_newton(prob, N_ref, trials, p0, direction)
+    return _outer_newton(
+        prob, N_ref, trials, p0, direction, history if history is not None else History()
+    )

@@ -67,7 +67,8 @@ def jacobian_data(grid: Grid, R: float, dt: float, state: LocalState, p: Array) 
     Returned in the pattern's order: centre, theta-, theta+, phi-, phi+ blocks.
     """
     a_t, a_p = _face_coefficients(grid)
-    f, df = state.coeffs.f, state.d_dp.f
+    d = state.d_dp()
+    f, df = state.coeffs.f, d.f
     s = grid.sin_theta[1:-1]
     I = (slice(1, -1), slice(1, -1))
     pc = p[I]
@@ -85,7 +86,6 @@ def jacobian_data(grid: Grid, R: float, dt: float, state: LocalState, p: Array) 
         face = 0.5 * (f[I] + f[nb])
         centre += g * (0.5 * df[I] * dp - face)
         off.append(g * (0.5 * df[nb] * dp + face))
-    d = state.d_dp
     w_t = R * s / (2.0 * grid.d_theta)
     w_p = R * s / (2.0 * grid.d_phi)
     centre -= R * R * s * s * d.u_t[I] / dt

@@ -9,11 +9,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from solver.closed_form import dry_eccentricity
+from solver.coupled import solve_coupled
 from solver.errors import ParameterError
 from solver.film import geometric_gap
 from solver.fluid import density
 from solver.grid import Grid, make_grid
-from solver.newton import History, StepProblem, solve_coupled, solve_pressure, solve_reference
+from solver.linear import Factorization, refactorize
+from solver.newton import History, StepProblem, solve_pressure, solve_reference
 from solver.parameters import Parameters
 from solver.reynolds import load as load_integral
 from solver.reynolds import volume
@@ -34,10 +36,16 @@ class SolverState:
     """(3,) dn/dt of the last step, 1/s (predicts the next trial eccentricity)."""
     pressure: Array
     """(nt, np) fluid pressure of the last step, Pa (warm start)."""
+    pressure_rate: Array
+    """(nt, np) dp/dt of the last step, Pa/s (predicts the next pressure)."""
     rho_h: Array
     """(nt, np) rho h of the last step, kg/m^2 (squeeze term)."""
     wear_depth: Array
     """(nt, np) accumulated linear wear u_w, m."""
+    jacobian: Array
+    """(nnz,) the last factorised Reynolds Jacobian of the coupled algorithm, its values on
+    the grid's pattern (CSC order); empty when there is none. The next step's first update
+    reuses its factorisation, so a restored state resumes bit-identically."""
 
     def to_arrays(self) -> dict[str, Array]:
         """Plain arrays, for checkpoints (``np.savez``) and messages."""
@@ -46,21 +54,31 @@ class SolverState:
             'eccentricity': self.eccentricity.copy(),
             'eccentricity_rate': self.eccentricity_rate.copy(),
             'pressure': self.pressure.copy(),
+            'pressure_rate': self.pressure_rate.copy(),
             'rho_h': self.rho_h.copy(),
             'wear_depth': self.wear_depth.copy(),
+            'jacobian': self.jacobian.copy(),
         }
 
     @classmethod
     def from_arrays(cls, arrays: Mapping[str, ArrayLike]) -> SolverState:
-        """Inverse of :meth:`to_arrays`."""
+        """Inverse of :meth:`to_arrays`.
+
+        ``pressure_rate`` and ``jacobian`` may be missing (a checkpoint of an earlier
+        version): they only speed up the next step (zero rate, no factorisation to reuse).
+        """
         try:
+            pressure = np.array(arrays['pressure'], dtype=float)
+            rate = arrays['pressure_rate'] if 'pressure_rate' in arrays else np.zeros_like(pressure)
             return cls(
                 steps=int(np.asarray(arrays['steps'])),
                 eccentricity=np.array(arrays['eccentricity'], dtype=float),
                 eccentricity_rate=np.array(arrays['eccentricity_rate'], dtype=float),
-                pressure=np.array(arrays['pressure'], dtype=float),
+                pressure=pressure,
+                pressure_rate=np.array(rate, dtype=float),
                 rho_h=np.array(arrays['rho_h'], dtype=float),
                 wear_depth=np.array(arrays['wear_depth'], dtype=float),
+                jacobian=np.array(arrays.get('jacobian', ()), dtype=float).ravel(),
             )
         except KeyError as exc:
             msg = f'solver state is missing the array {exc.args[0]!r}'
@@ -94,6 +112,8 @@ class StepResult:
     """Newton updates (the reference algorithm counts its pressure iterations)."""
     linear_solves: int
     """Solves with the Reynolds Jacobian."""
+    factorizations: int
+    """Sparse LU factorisations of the Reynolds Jacobian (a solve may reuse one)."""
     pressure_residuals: tuple[float, ...]
     load_residuals: tuple[float, ...]
 
@@ -131,6 +151,8 @@ class Solver:
         self.parameters = parameters or Parameters()
         self.grid: Grid = make_grid(self.parameters.n_theta, self.parameters.n_phi)
         self._state = self.initial_state()
+        self._factor: Factorization | None = None
+        """The factorisation of ``state.jacobian``, made again after a restore."""
 
     def initial_state(self, load: ArrayLike | None = None) -> SolverState:
         """State before the first step: ``start='separated'`` (centred head) or ``'dry'``.
@@ -147,7 +169,9 @@ class Solver:
             n = direction * dry_eccentricity(P, W) / P.clearance
         p = np.full(g.shape, P.p_0)
         h = np.maximum(geometric_gap(P, g, n) + P.k_d * p, P.boundary_layer)
-        return SolverState(0, n, np.zeros(3), p, density(P, p)[0] * h, np.zeros(g.shape))
+        rho_h = density(P, p)[0] * h
+        zero = np.zeros(g.shape)
+        return SolverState(0, n, np.zeros(3), p, zero, rho_h, zero.copy(), np.zeros(0))
 
     @property
     def state(self) -> SolverState:
@@ -157,11 +181,16 @@ class Solver:
     def restore(self, state: SolverState) -> None:
         """Continue from ``state`` (e.g. a checkpoint)."""
         shape = self.grid.shape
-        for name in ('pressure', 'rho_h', 'wear_depth'):
+        for name in ('pressure', 'pressure_rate', 'rho_h', 'wear_depth'):
             if getattr(state, name).shape != shape:
                 msg = f'state.{name} has shape {getattr(state, name).shape}, grid is {shape}'
                 raise ParameterError(msg)
+        nnz = self.grid.csc_indices.size
+        if state.jacobian.size not in (0, nnz):
+            msg = f'state.jacobian has {state.jacobian.size} values, the grid pattern {nnz}'
+            raise ParameterError(msg)
         self._state = SolverState.from_arrays(state.to_arrays())
+        self._factor = None
 
     def step(
         self,
@@ -206,12 +235,17 @@ class Solver:
         N_ref: Array | None = None
         if load is not None:
             N_ref = _vector('load', load)
-            solve = solve_coupled if P.algorithm == 'coupled' else solve_reference
             # trial eccentricity n^(0) of eq. (43): extrapolated from the last step's rate.
             # Starting at n^(0) = n^(k-1) would sit on the cusp that the Cross law puts into
             # F(n) where the sliding speed vanishes (omega = 0, e_dot = 0).
-            n_trial = s.eccentricity + s.eccentricity_rate * dt
-            sol = solve(prob, N_ref, (n_trial, s.eccentricity), s.pressure)
+            trials = (s.eccentricity + s.eccentricity_rate * dt, s.eccentricity)
+            if P.algorithm == 'coupled':
+                predicted = np.clip(s.pressure + s.pressure_rate * dt, 0.0, P.pressure_cap)
+                if self._factor is None and s.jacobian.size:
+                    self._factor = refactorize(g, s.jacobian)
+                sol = solve_coupled(prob, N_ref, trials, s.pressure, predicted, self._factor)
+            else:
+                sol = solve_reference(prob, N_ref, trials, s.pressure)
         else:
             n = _vector('eccentricity', eccentricity)
             sol = solve_pressure(prob, n, s.pressure, History())
@@ -220,8 +254,18 @@ class Solver:
         R = P.cup_radius
         V_before = volume(g, R, s.wear_depth)
         V = volume(g, R, u_w)
-        rate = (sol.n - s.eccentricity) / dt
-        self._state = SolverState(s.steps + 1, sol.n.copy(), rate, sol.p, st.coeffs.u_t, u_w)
+        self._factor = sol.factor
+        jacobian = np.zeros(0) if sol.factor is None else sol.factor.values
+        self._state = SolverState(
+            steps=s.steps + 1,
+            eccentricity=sol.n.copy(),
+            eccentricity_rate=(sol.n - s.eccentricity) / dt,
+            pressure=sol.p,
+            pressure_rate=(sol.p - s.pressure) / dt,
+            rho_h=st.coeffs.u_t,
+            wear_depth=u_w,
+            jacobian=jacobian,
+        )
         h = sol.history
         return StepResult(
             eccentricity=sol.n.copy(),
@@ -236,6 +280,7 @@ class Solver:
             converged=True,
             iterations=len(h.pressure),
             linear_solves=h.pressure_solves,
+            factorizations=h.factorizations,
             pressure_residuals=tuple(h.pressure),
             load_residuals=tuple(h.load),
         )

@@ -83,7 +83,13 @@ def test_every_output_answers_with_the_input_stamp(setup) -> None:
     stamps = [1_000_000_000 + k * 15_700_000 for k in range(4)]
     for ns in stamps:
         probe.send(ns, LOAD, OMEGA)
-    spin.until(lambda: all(len(probe.got[t]) == 4 for t in probe.got if t != '/mehl/config'))
+    # the latched config arrives on its own schedule: wait for it too
+    spin.until(
+        lambda: (
+            all(len(probe.got[t]) == 4 for t in probe.got if t != '/mehl/config')
+            and len(probe.got['/mehl/config']) > 0
+        )
+    )
     for topic in (
         '/mehl/state',
         '/mehl/pressure',

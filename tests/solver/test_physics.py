@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import itertools
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from solver import Parameters, Solver, SolverState
+from solver import Parameters, Solver
 from solver.closed_form import dry_eccentricity
 from solver.film import geometric_gap
 from solver.grid import make_grid
@@ -64,7 +65,7 @@ def _at_rest(P: Parameters, n: list[float]) -> Solver:
     """A solver whose previous step sat at ``n`` (no squeeze from the start)."""
     s = Solver(P)
     st = s.state
-    s.restore(SolverState(0, np.array(n), np.zeros(3), st.pressure, st.rho_h, st.wear_depth))
+    s.restore(replace(st, eccentricity=np.array(n)))
     return s
 
 
