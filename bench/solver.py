@@ -115,7 +115,7 @@ def agreement(run: dict, ref: dict) -> dict[str, float]:
 
 def table(runs: list[dict], refs: dict[int, dict]) -> str:
     head = (
-        '| algorithm | grid | steps | median ms | p95 ms | RTF | its/step | solves/step '
+        '| algorithm | grid | steps | median ms | p95 ms | RTF | its/step | solves/step | LU/step '
         '| peak RSS MB '
         '| vs reference: n | p_max | h_min | wear/cycle (steps) |'
     )

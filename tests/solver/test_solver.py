@@ -58,6 +58,43 @@ def test_state_round_trip_is_bit_identical(tmp_path) -> None:
     assert got.wear_volume == expected.wear_volume
 
 
+def test_checkpoint_of_an_earlier_version_still_resumes() -> None:
+    # no pressure_rate and no jacobian: the next step starts cold and converges to the same
+    # answer within the tolerances
+    P = Parameters(n_theta=15, n_phi=15, tol_N=1e-4)
+    N, W, dt = gait_inputs(P)
+    straight = Solver(P)
+    for k in range(6):
+        expected = straight.step(load=N[k], omega=W[k], dt=dt)
+    first = Solver(P)
+    for k in range(5):
+        first.step(load=N[k], omega=W[k], dt=dt)
+    old = {
+        k: v for k, v in first.state.to_arrays().items() if k not in ('pressure_rate', 'jacobian')
+    }
+    resumed = Solver(P)
+    resumed.restore(SolverState.from_arrays(old))
+    got = resumed.step(load=N[5], omega=W[5], dt=dt)
+    assert np.linalg.norm(got.eccentricity - expected.eccentricity) <= 1e-4 * np.linalg.norm(
+        expected.eccentricity
+    )
+
+
+def test_restore_rejects_a_jacobian_of_another_grid() -> None:
+    s = Solver(Parameters(n_theta=9, n_phi=9))
+    other = Solver(Parameters(n_theta=11, n_phi=11))
+    N, W, dt = gait_inputs(other.parameters)
+    for k in range(3):
+        other.step(load=N[k], omega=W[k], dt=dt)
+    state = other.state
+    assert state.jacobian.size == other.grid.csc_indices.size
+    bad = SolverState.from_arrays({**s.state.to_arrays(), 'jacobian': state.jacobian})
+    with pytest.raises(
+        ParameterError, match=r'state.jacobian has 369 values, the grid pattern 217'
+    ):
+        s.restore(bad)
+
+
 def test_failed_step_leaves_the_state_exactly_as_before() -> None:
     P = Parameters(n_theta=15, n_phi=15)
     N, W, dt = gait_inputs(P)
