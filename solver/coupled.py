@@ -37,8 +37,8 @@ from solver.newton import (
     History,
     Solution,
     StepProblem,
-    _load_scale,
-    _relative_change,
+    load_scale,
+    relative_change,
     solve_nested,
 )
 from solver.reynolds import load_derivatives, residual_d_dn
@@ -98,7 +98,7 @@ def _joint_newton(
 ) -> Solution | None:
     """The joint loop; None when it does not converge."""
     P, grid = prob.P, prob.grid
-    scale = _load_scale(N_ref)
+    scale = load_scale(N_ref)
     st = prob.evaluate(p, n)
     F = prob.load(st) - N_ref
     change, last_change, settled = np.inf, np.inf, False
@@ -142,7 +142,7 @@ def _joint_newton(
             lam *= 0.5
         else:
             return None
-        last_change, change = change, _relative_change(st_new.p_t, st.p_t) / lam
+        last_change, change = change, relative_change(st_new.p_t, st.p_t) / lam
         settled = bool(np.array_equal(st_new.film, st.film))
         hist.pressure.append(change)
         p, n, st = p_new, n_new, st_new

@@ -75,13 +75,14 @@ def relaxation(P: Parameters, n_norm: float) -> float:
     return 1.0 - (1.0 - P.u_r) * (1.0 - np.exp(-(n_norm - 1.0) / P.tau_r))
 
 
-def _relative_change(new: Array, old: Array) -> float:
+def relative_change(new: Array, old: Array) -> float:
     """``sum |new - old| / sum |old|`` of eq. (38), with :data:`PRESSURE_FLOOR`."""
     total = max(float(np.sum(np.abs(old))), PRESSURE_FLOOR * old.size)
     return float(np.sum(np.abs(new - old))) / total
 
 
-def _load_scale(N_ref: Array) -> float:
+def load_scale(N_ref: Array) -> float:
+    """Denominator of the relative load error ``|N - N_ref| / |N_ref|``, N (at least 1 N)."""
     return max(float(np.linalg.norm(N_ref)), 1.0)
 
 
@@ -197,7 +198,7 @@ def solve_pressure(
             if np.max(p_new) < cap and np.all(np.isfinite(st_new.coeffs.f)):
                 break
             lam *= 0.5
-        res = _relative_change(st_new.p_t, st.p_t) * lam_r / lam
+        res = relative_change(st_new.p_t, st.p_t) * lam_r / lam
         settled = np.array_equal(st_new.film, st.film)
         hist.pressure.append(res)
         p, st = p_new, st_new
@@ -254,7 +255,7 @@ def _outer_newton(
     load error grows (at most ``MAX_HALVINGS`` times).
     """
     P = prob.P
-    scale = _load_scale(N_ref)
+    scale = load_scale(N_ref)
     sol = _first_solution(prob, trials, p0, hist)
     F = prob.load(sol.state) - N_ref
     hist.load.append(float(np.linalg.norm(F)) / scale)
