@@ -31,7 +31,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from solver.linear import Factorization, factorization
+from solver.linear import Factorization
 from solver.newton import (
     MAX_HALVINGS,
     History,
@@ -103,7 +103,7 @@ def _joint_newton(
     F = prob.load(st) - N_ref
     change, last_change, settled = np.inf, np.inf, False
     Xn: Array | None = None  # J^-1 dR/dn of the last factorisation
-    if factor is not None and factor.lu.shape != (grid.n_unknowns, grid.n_unknowns):
+    if factor is not None and factor.values.shape != grid.rows.shape:
         factor = None
     for _ in range(min(JOINT_ITERATIONS, P.max_pressure_iterations)):
         hist.load.append(float(np.linalg.norm(F)) / scale)
@@ -113,16 +113,16 @@ def _joint_newton(
         R = prob.residual(p, st)
         if factor is None or not (Xn is None or chord):
             try:
-                factor = factorization(prob.jacobian(p, st))
+                factor = prob.factorize(p, st)
             except RuntimeError:  # exactly singular
                 return None
             hist.factorizations += 1
             Xn = None
         if Xn is None:  # a new factorisation, or the first step with the previous one
-            X = factor.lu.solve(np.column_stack([-R, residual_d_dn(grid, prob.R, prob.dt, st, p)]))
+            X = factor.solve(np.column_stack([-R, residual_d_dn(grid, prob.R, prob.dt, st, p)]))
             x0, Xn = X[:, 0], X[:, 1:]
         else:  # chord step: the sensitivity to n is kept as well
-            x0 = factor.lu.solve(-R)
+            x0 = factor.solve(-R)
         hist.pressure_solves += 1
         p_inner = p[1:-1, 1:-1].ravel()
         dN_dp, dN_dn = load_derivatives(grid, prob.R, st)

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
@@ -51,6 +52,16 @@ class Grid:
     """Column pointers of the Jacobian in CSC storage."""
     csc_order: NDArray[np.int64]
     """Permutation taking pattern-ordered values to CSC-ordered values."""
+    lu_perm: NDArray[np.int64]
+    """Fill-reducing order of the unknowns for the LU (minimum degree on the pattern of
+    ``A^T + A``, computed once): row and column i of the factorised matrix are unknown
+    ``lu_perm[i]``."""
+    lu_indices: NDArray[np.int32]
+    """Row indices of the symmetrically permuted Jacobian in CSC storage."""
+    lu_indptr: NDArray[np.int32]
+    """Column pointers of the permuted Jacobian."""
+    lu_order: NDArray[np.int64]
+    """Permutation taking pattern-ordered values to the permuted CSC order."""
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -77,9 +88,9 @@ def make_grid(n_theta: int, n_phi: int) -> Grid:
     interior[1:-1, 1:-1] = True
     rows, cols = _five_point_pattern(n_theta - 2, n_phi - 2)
     m = (n_theta - 2) * (n_phi - 2)
-    ones = np.arange(1, rows.size + 1, dtype=float)
-    slot = sp.coo_matrix((ones, (rows, cols)), shape=(m, m)).tocsc()
-    slot.sort_indices()
+    slot = _slots(rows, cols, m)
+    perm_c = _fill_reducing_order(rows, cols, m)
+    lu_slot = _slots(perm_c[rows], perm_c[cols], m)
     return Grid(
         theta=theta,
         phi=phi,
@@ -97,7 +108,28 @@ def make_grid(n_theta: int, n_phi: int) -> Grid:
         csc_indices=slot.indices.astype(np.int32),
         csc_indptr=slot.indptr.astype(np.int32),
         csc_order=slot.data.astype(np.int64) - 1,
+        lu_perm=np.argsort(perm_c).astype(np.int64),
+        lu_indices=lu_slot.indices.astype(np.int32),
+        lu_indptr=lu_slot.indptr.astype(np.int32),
+        lu_order=lu_slot.data.astype(np.int64) - 1,
     )
+
+
+def _slots(rows: NDArray[np.int64], cols: NDArray[np.int64], m: int) -> sp.csc_matrix:
+    """CSC matrix whose values are 1 + the pattern position of each entry."""
+    ones = np.arange(1, rows.size + 1, dtype=float)
+    slot = sp.coo_matrix((ones, (rows, cols)), shape=(m, m)).tocsc()
+    slot.sort_indices()
+    return slot
+
+
+def _fill_reducing_order(rows: NDArray[np.int64], cols: NDArray[np.int64], m: int) -> NDArray:
+    """SuperLU's column order (minimum degree on ``A^T + A``, etree postorder) for the
+    pattern, as its ``perm_c``. It depends on the structure only, so any matrix of the
+    pattern gives it."""
+    values = np.where(rows == cols, 5.0, -1.0)
+    A = sp.csc_matrix((values, (rows, cols)), shape=(m, m))
+    return np.asarray(spla.splu(A, permc_spec='MMD_AT_PLUS_A').perm_c, dtype=np.int64)
 
 
 def _five_point_pattern(m: int, n: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:

@@ -1,7 +1,12 @@
-"""Sparse factorisation of the Reynolds Jacobian.
+"""Sparse LU factorisation of the Reynolds Jacobian.
 
-The 5-point pattern is structurally symmetric, so columns are ordered by minimum degree on
-``A^T + A``: about half the fill and 1.5x faster than SuperLU's default COLAMD at 100 x 100.
+Setup once, factorise many: the 5-point pattern never changes, so the fill-reducing order
+(minimum degree on ``A^T + A``; about half the fill of SuperLU's default COLAMD) is found
+once per grid (:func:`solver.grid.make_grid`), and each Jacobian is assembled straight into
+the symmetrically permuted CSC pattern and factorised in that order. SuperLU's supernode
+relaxation and panel size are set to 1: the supernodes of a 2-D 5-point pattern are small,
+and the defaults (10 and 20) cost time on them. Together 1.6x faster than ordering each
+matrix anew with the defaults (17.5 vs 27.6 ms median at 100 x 100, the same fill).
 Partial pivoting stays on: contact rows are 1e-4..1e-8 the size of film rows.
 
 Measured and not adopted (bench notes in the README): GMRES preconditioned with an earlier
@@ -29,23 +34,24 @@ class Factorization(NamedTuple):
     """A factorised Reynolds Jacobian together with the values it was made from."""
 
     values: Array
-    """(nnz,) the matrix's values on the grid's fixed pattern, CSC order."""
+    """(nnz,) the matrix's values in the order of the grid's pattern (``Grid.rows``,
+    ``Grid.cols``)."""
     lu: spla.SuperLU
+    """LU of the matrix permuted by ``perm`` (rows and columns)."""
+    perm: NDArray[np.int64]
+    """``Grid.lu_perm``."""
+
+    def solve(self, b: Array) -> Array:
+        """``J^-1 b`` for b of shape (n,) or (n, k)."""
+        x = np.empty_like(b)
+        x[self.perm] = self.lu.solve(b[self.perm])
+        return x
 
 
-def factorize(J: sp.csc_matrix) -> spla.SuperLU:
-    """Sparse LU of a Reynolds Jacobian (CSC)."""
-    return spla.splu(J, permc_spec='MMD_AT_PLUS_A')
-
-
-def factorization(J: sp.csc_matrix) -> Factorization:
-    """:func:`factorize`, keeping the values (a Jacobian on the grid's pattern)."""
-    return Factorization(J.data.copy(), factorize(J))
-
-
-def refactorize(grid: Grid, values: Array) -> Factorization:
-    """The factorisation of :func:`factorization` again from its ``values`` alone (the same
-    matrix, so the same bits)."""
+def factorize(grid: Grid, values: Array) -> Factorization:
+    """Sparse LU of the Jacobian with ``values`` on the grid's pattern (the same values give
+    the same bits)."""
     m = grid.n_unknowns
-    J = sp.csc_matrix((values, grid.csc_indices, grid.csc_indptr), shape=(m, m))
-    return Factorization(values, factorize(J))
+    A = sp.csc_matrix((values[grid.lu_order], grid.lu_indices, grid.lu_indptr), shape=(m, m))
+    lu = spla.splu(A, permc_spec='NATURAL', relax=1, panel_size=1)
+    return Factorization(values, lu, grid.lu_perm)

@@ -26,7 +26,14 @@ from solver.film import Kinematics, LocalState, geometric_gap, local_state
 from solver.grid import Grid
 from solver.linear import Factorization, factorize
 from solver.parameters import Parameters
-from solver.reynolds import jacobian, load, load_derivatives, residual, residual_d_dn
+from solver.reynolds import (
+    jacobian,
+    jacobian_data,
+    load,
+    load_derivatives,
+    residual,
+    residual_d_dn,
+)
 
 Array = NDArray[np.float64]
 
@@ -114,13 +121,13 @@ class StepProblem:
     def residual(self, p: Array, st: LocalState) -> Array:
         return residual(self.grid, self.R, self.dt, st, p, self.u_t_prev)
 
-    def jacobian(self, p: Array, st: LocalState):
+    def jacobian(self, p: Array, st: LocalState) -> sp.csc_matrix:
+        """The Reynolds Jacobian as a matrix (CSC, the unknowns' order)."""
         return jacobian(self.grid, self.R, self.dt, st, p)
 
-    @staticmethod
-    def solve(J: sp.csc_matrix, b: Array) -> Array:
-        """``J^-1 b`` (b of shape (n,) or (n, k)) by sparse LU."""
-        return np.asarray(factorize(J).solve(b))
+    def factorize(self, p: Array, st: LocalState) -> Factorization:
+        """Sparse LU of the Reynolds Jacobian at (p, st)."""
+        return factorize(self.grid, jacobian_data(self.grid, self.R, self.dt, st, p))
 
     def load(self, st: LocalState) -> Array:
         return load(self.grid, self.R, st.p_t)
@@ -189,7 +196,7 @@ def solve_pressure(
     history_res: list[float] = []
     limit = max_iterations or P.max_pressure_iterations
     for _ in range(limit):
-        dp = prob.solve(prob.jacobian(p, st), -prob.residual(p, st))
+        dp = prob.factorize(p, st).solve(-prob.residual(p, st))
         hist.pressure_solves += 1
         hist.factorizations += 1
         for _ in range(MAX_HALVINGS):
@@ -333,7 +340,7 @@ def solve_nested(
 
     def direction(sol: Solution, F: Array, hist: History) -> tuple[Array, Callable[[Array], Array]]:
         st, p = sol.state, sol.p
-        X = prob.solve(prob.jacobian(p, st), residual_d_dn(grid, prob.R, prob.dt, st, p))
+        X = prob.factorize(p, st).solve(residual_d_dn(grid, prob.R, prob.dt, st, p))
         hist.pressure_solves += 1
         hist.factorizations += 1
         dN_dp, dN_dn = load_derivatives(grid, prob.R, st)

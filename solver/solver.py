@@ -14,7 +14,7 @@ from solver.errors import ParameterError
 from solver.film import geometric_gap
 from solver.fluid import density
 from solver.grid import Grid, make_grid
-from solver.linear import Factorization, refactorize
+from solver.linear import Factorization, factorize
 from solver.newton import History, StepProblem, solve_pressure, solve_reference
 from solver.parameters import Parameters
 from solver.reynolds import load as load_integral
@@ -44,8 +44,9 @@ class SolverState:
     """(nt, np) accumulated linear wear u_w, m."""
     jacobian: Array
     """(nnz,) the last factorised Reynolds Jacobian of the coupled algorithm, its values on
-    the grid's pattern (CSC order); empty when there is none. The next step's first update
-    reuses its factorisation, so a restored state resumes bit-identically."""
+    the grid's 5-point pattern (``Grid.rows``, ``Grid.cols``); empty when there is none.
+    The next step's first update reuses its factorisation, so a restored state resumes
+    bit-identically."""
 
     def to_arrays(self) -> dict[str, Array]:
         """Plain arrays, for checkpoints (``np.savez``) and messages."""
@@ -185,7 +186,7 @@ class Solver:
             if getattr(state, name).shape != shape:
                 msg = f'state.{name} has shape {getattr(state, name).shape}, grid is {shape}'
                 raise ParameterError(msg)
-        nnz = self.grid.csc_indices.size
+        nnz = self.grid.rows.size
         if state.jacobian.size not in (0, nnz):
             msg = f'state.jacobian has {state.jacobian.size} values, the grid pattern {nnz}'
             raise ParameterError(msg)
@@ -242,7 +243,7 @@ class Solver:
             if P.algorithm == 'coupled':
                 predicted = np.clip(s.pressure + s.pressure_rate * dt, 0.0, P.pressure_cap)
                 if self._factor is None and s.jacobian.size:
-                    self._factor = refactorize(g, s.jacobian)
+                    self._factor = factorize(g, s.jacobian)
                 sol = solve_coupled(prob, N_ref, trials, s.pressure, predicted, self._factor)
             else:
                 sol = solve_reference(prob, N_ref, trials, s.pressure)

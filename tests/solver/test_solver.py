@@ -87,7 +87,7 @@ def test_restore_rejects_a_jacobian_of_another_grid() -> None:
     for k in range(3):
         other.step(load=N[k], omega=W[k], dt=dt)
     state = other.state
-    assert state.jacobian.size == other.grid.csc_indices.size
+    assert state.jacobian.size == other.grid.rows.size
     bad = SolverState.from_arrays({**s.state.to_arrays(), 'jacobian': state.jacobian})
     with pytest.raises(
         ParameterError, match=r'state.jacobian has 369 values, the grid pattern 217'
