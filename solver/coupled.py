@@ -19,11 +19,13 @@ bordered Newton stalls:
 * a node in contact moves at most to the switch point of the *new* eccentricity
   (:meth:`StepProblem.with_interior` with ``n``).
 
-Near convergence the last factorisation is reused (a chord step) while the ``p_t`` change
-keeps contracting. If the loop has not converged in :data:`JOINT_ITERATIONS` updates (at
-most ``Parameters.max_pressure_iterations``), or an
-update cannot be made finite, the step falls back to :func:`solver.newton.solve_nested`
-from the step's own starting point, with the same history.
+The first update of a step reuses the previous step's last factorisation, and near
+convergence the last one is reused (chord steps) while the ``p_t`` change keeps
+contracting: a factorisation costs several updates' worth of everything else. If the loop
+has not converged in :data:`JOINT_ITERATIONS` updates (at most
+``Parameters.max_pressure_iterations``), or an update cannot be made finite, the step falls
+back to :func:`solver.newton.solve_nested` from the step's own starting point, with the same
+history.
 """
 
 from __future__ import annotations
