@@ -35,21 +35,24 @@ def _face_coefficients(grid: Grid) -> tuple[Array, Array]:
 
 
 def _poiseuille(grid: Grid, f: Array, p: Array) -> Array:
-    """Interior values of the left-hand side of (27), (nt-2, np-2)."""
+    """Interior values of the left-hand side of (27), (..., nt-2, np-2) for f of shape
+    (..., nt, np)."""
     a_t, a_p = _face_coefficients(grid)
-    q_t = a_t * 0.5 * (f[1:, :] + f[:-1, :]) * (p[1:, :] - p[:-1, :])  # (nt-1, np)
-    q_p = a_p * 0.5 * (f[:, 1:] + f[:, :-1]) * (p[:, 1:] - p[:, :-1])  # (nt, np-1)
+    q_t = a_t * 0.5 * (f[..., 1:, :] + f[..., :-1, :]) * (p[1:, :] - p[:-1, :])  # (nt-1, np)
+    q_p = a_p * 0.5 * (f[..., :, 1:] + f[..., :, :-1]) * (p[:, 1:] - p[:, :-1])  # (nt, np-1)
     s = grid.sin_theta[1:-1]
-    return s * (q_t[1:, 1:-1] - q_t[:-1, 1:-1]) + (q_p[1:-1, 1:] - q_p[1:-1, :-1])
+    return s * (q_t[..., 1:, 1:-1] - q_t[..., :-1, 1:-1]) + (
+        q_p[..., 1:-1, 1:] - q_p[..., 1:-1, :-1]
+    )
 
 
 def _sources(grid: Grid, R: float, dt: float, c: Coefficients, u_t_prev: Array | float) -> Array:
-    """Interior values of the right-hand side of (27), (nt-2, np-2)."""
+    """Interior values of the right-hand side of (27), (..., nt-2, np-2)."""
     s = grid.sin_theta[1:-1]
-    div = (c.u_theta[2:, 1:-1] - c.u_theta[:-2, 1:-1]) / (2.0 * grid.d_theta) + (
-        c.u_phi[1:-1, 2:] - c.u_phi[1:-1, :-2]
+    div = (c.u_theta[..., 2:, 1:-1] - c.u_theta[..., :-2, 1:-1]) / (2.0 * grid.d_theta) + (
+        c.u_phi[..., 1:-1, 2:] - c.u_phi[..., 1:-1, :-2]
     ) / (2.0 * grid.d_phi)
-    squeeze = R * s * (c.u_t[1:-1, 1:-1] - u_t_prev) / dt
+    squeeze = R * s * (c.u_t[..., 1:-1, 1:-1] - u_t_prev) / dt
     return R * s * (div + squeeze)
 
 
@@ -113,12 +116,9 @@ def jacobian(grid: Grid, R: float, dt: float, state: LocalState, p: Array) -> sp
 
 def residual_d_dn(grid: Grid, R: float, dt: float, state: LocalState, p: Array) -> Array:
     """``dR/dn`` at fixed fluid pressure, (n_unknowns, 3)."""
-    d = eccentricity_derivatives(state)
-    cols = []
-    for k in range(3):
-        ck = Coefficients(d.f[k], d.u_theta[k], d.u_phi[k], d.u_t[k])
-        cols.append((_poiseuille(grid, ck.f, p) - _sources(grid, R, dt, ck, 0.0)).ravel())
-    return np.stack(cols, axis=1)
+    d = eccentricity_derivatives(state)  # fields (3, nt, np)
+    dR = _poiseuille(grid, d.f, p) - _sources(grid, R, dt, d, 0.0)
+    return np.ascontiguousarray(dR.reshape(3, -1).T)
 
 
 def area_weights(grid: Grid, R: float) -> Array:
