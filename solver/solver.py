@@ -70,13 +70,15 @@ class SolverState:
         """
         try:
             pressure = np.array(arrays['pressure'], dtype=float)
-            rate = arrays['pressure_rate'] if 'pressure_rate' in arrays else np.zeros_like(pressure)
+            rate = arrays.get('pressure_rate')
             return cls(
                 steps=int(np.asarray(arrays['steps'])),
                 eccentricity=np.array(arrays['eccentricity'], dtype=float),
                 eccentricity_rate=np.array(arrays['eccentricity_rate'], dtype=float),
                 pressure=pressure,
-                pressure_rate=np.array(rate, dtype=float),
+                pressure_rate=(
+                    np.zeros_like(pressure) if rate is None else np.array(rate, dtype=float)
+                ),
                 rho_h=np.array(arrays['rho_h'], dtype=float),
                 wear_depth=np.array(arrays['wear_depth'], dtype=float),
                 jacobian=np.array(arrays.get('jacobian', ()), dtype=float).ravel(),

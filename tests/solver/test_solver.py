@@ -41,11 +41,9 @@ def test_state_round_trip_is_bit_identical(tmp_path) -> None:
     N, W, dt = gait_inputs(P)
     straight = Solver(P)
     for k in range(10):
+        if k == 5:
+            np.savez(tmp_path / 'checkpoint.npz', **straight.state.to_arrays())
         expected = straight.step(load=N[k], omega=W[k], dt=dt)
-    first = Solver(P)
-    for k in range(5):
-        first.step(load=N[k], omega=W[k], dt=dt)
-    np.savez(tmp_path / 'checkpoint.npz', **first.state.to_arrays())
     with np.load(tmp_path / 'checkpoint.npz') as data:
         state = SolverState.from_arrays(dict(data))
     resumed = Solver(P)
@@ -64,14 +62,14 @@ def test_checkpoint_of_an_earlier_version_still_resumes() -> None:
     P = Parameters(n_theta=15, n_phi=15, tol_N=1e-4)
     N, W, dt = gait_inputs(P)
     straight = Solver(P)
-    for k in range(6):
-        expected = straight.step(load=N[k], omega=W[k], dt=dt)
-    first = Solver(P)
     for k in range(5):
-        first.step(load=N[k], omega=W[k], dt=dt)
+        straight.step(load=N[k], omega=W[k], dt=dt)
     old = {
-        k: v for k, v in first.state.to_arrays().items() if k not in ('pressure_rate', 'jacobian')
+        k: v
+        for k, v in straight.state.to_arrays().items()
+        if k not in ('pressure_rate', 'jacobian')
     }
+    expected = straight.step(load=N[5], omega=W[5], dt=dt)
     resumed = Solver(P)
     resumed.restore(SolverState.from_arrays(old))
     got = resumed.step(load=N[5], omega=W[5], dt=dt)
