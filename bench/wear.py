@@ -17,6 +17,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from bench.solver import gait_inputs
+
 
 class CycleWear(NamedTuple):
     annual_rate: float
@@ -28,15 +30,12 @@ class CycleWear(NamedTuple):
 
 def cycle_wear(n: int, samples: int, algorithm: str = 'coupled', tol_N: float = 1e-2) -> CycleWear:
     """One subject01 cycle of ``samples`` steps on ``n x n`` nodes."""
-    from solver import Parameters, Solver, annual_wear_rate, hip_to_cup
-    from solver.gait import make_cycle
+    from solver import Parameters, Solver, annual_wear_rate
 
     P = Parameters(n_theta=n, n_phi=n, algorithm=algorithm, tol_N=tol_N)
-    c = make_cycle('opensim-subject01', samples_per_cycle=samples)
-    N = hip_to_cup(c.load, P.inclination, P.anteversion)
-    W = hip_to_cup(c.omega, P.inclination, P.anteversion)
+    N, W, dt = gait_inputs(P, samples)
     s = Solver(P)
-    results = [s.step(load=N[k], omega=W[k], dt=c.period / samples) for k in range(samples)]
+    results = [s.step(load=N[k], omega=W[k], dt=dt) for k in range(samples)]
     return CycleWear(
         annual_wear_rate(results[-1].wear_volume),
         float(np.mean([r.full_film for r in results])),
