@@ -17,43 +17,15 @@ in units of kg/s (Pa x kg s/m x 1/rad^2 ...); rows are unscaled, as in eq. (31).
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from solver.film import Coefficients, LocalState, eccentricity_derivatives
+from solver.film import LocalState
 from solver.grid import Grid
 
 Array = NDArray[np.float64]
-
-
-def _face_coefficients(grid: Grid) -> tuple[Array, Array]:
-    """Geometric factors of the theta faces (nt-1, 1) and the phi faces (scalar)."""
-    a_t = grid.sin_theta_face / grid.d_theta**2
-    a_p = np.array(1.0 / grid.d_phi**2)
-    return a_t, a_p
-
-
-def _poiseuille(grid: Grid, f: Array, p: Array) -> Array:
-    """Interior values of the left-hand side of (27), (..., nt-2, np-2) for f of shape
-    (..., nt, np)."""
-    a_t, a_p = _face_coefficients(grid)
-    q_t = a_t * 0.5 * (f[..., 1:, :] + f[..., :-1, :]) * (p[1:, :] - p[:-1, :])  # (nt-1, np)
-    q_p = a_p * 0.5 * (f[..., :, 1:] + f[..., :, :-1]) * (p[:, 1:] - p[:, :-1])  # (nt, np-1)
-    s = grid.sin_theta[1:-1]
-    return s * (q_t[..., 1:, 1:-1] - q_t[..., :-1, 1:-1]) + (
-        q_p[..., 1:-1, 1:] - q_p[..., 1:-1, :-1]
-    )
-
-
-def _sources(grid: Grid, R: float, dt: float, c: Coefficients, u_t_prev: Array | float) -> Array:
-    """Interior values of the right-hand side of (27), (..., nt-2, np-2)."""
-    s = grid.sin_theta[1:-1]
-    div = (c.u_theta[..., 2:, 1:-1] - c.u_theta[..., :-2, 1:-1]) / (2.0 * grid.d_theta) + (
-        c.u_phi[..., 1:-1, 2:] - c.u_phi[..., 1:-1, :-2]
-    ) / (2.0 * grid.d_phi)
-    squeeze = R * s * (c.u_t[..., 1:-1, 1:-1] - u_t_prev) / dt
-    return R * s * (div + squeeze)
 
 
 def residual(
@@ -61,7 +33,9 @@ def residual(
 ) -> Array:
     """Reynolds residual at the interior nodes, flattened row-major, eq. (31)."""
     c = state.coeffs
-    return (_poiseuille(grid, c.f, p) - _sources(grid, R, dt, c, u_t_prev[1:-1, 1:-1])).ravel()
+    out = np.empty((grid.theta.size - 2, grid.phi.size - 2))
+    _rows(*_geometry(grid, R, dt), c.f, c.u_theta, c.u_phi, c.u_t, u_t_prev, p, out)
+    return out.ravel()
 
 
 def jacobian_data(grid: Grid, R: float, dt: float, state: LocalState, p: Array) -> Array:
@@ -69,40 +43,16 @@ def jacobian_data(grid: Grid, R: float, dt: float, state: LocalState, p: Array) 
 
     Returned in the pattern's order: centre, theta-, theta+, phi-, phi+ blocks.
     """
-    a_t, a_p = _face_coefficients(grid)
-    d = state.d_dp()
-    f, df = state.coeffs.f, d.f
-    s = grid.sin_theta[1:-1]
-    I = (slice(1, -1), slice(1, -1))
-    pc = p[I]
-    # (neighbour slice, geometric factor) for theta-, theta+, phi-, phi+
-    nbs = (
-        ((slice(0, -2), slice(1, -1)), s * a_t[:-1]),
-        ((slice(2, None), slice(1, -1)), s * a_t[1:]),
-        ((slice(1, -1), slice(0, -2)), a_p),
-        ((slice(1, -1), slice(2, None)), a_p),
-    )
-    centre = np.zeros_like(pc)
-    off = []
-    for nb, g in nbs:
-        dp = p[nb] - pc
-        face = 0.5 * (f[I] + f[nb])
-        centre += g * (0.5 * df[I] * dp - face)
-        off.append(g * (0.5 * df[nb] * dp + face))
-    w_t = R * s / (2.0 * grid.d_theta)
-    w_p = R * s / (2.0 * grid.d_phi)
-    centre -= R * R * s * s * d.u_t[I] / dt
-    off[0] = off[0] + w_t * d.u_theta[nbs[0][0]]
-    off[1] = off[1] - w_t * d.u_theta[nbs[1][0]]
-    off[2] = off[2] + w_p * d.u_phi[nbs[2][0]]
-    off[3] = off[3] - w_p * d.u_phi[nbs[3][0]]
+    c, d = state.coeffs, state.d_dp
+    J = np.empty((5, grid.theta.size - 2, grid.phi.size - 2))
+    _jacobian(*_geometry(grid, R, dt), c.f, d.f, d.u_theta, d.u_phi, d.u_t, p, J)
     return np.concatenate(
         [
-            centre.ravel(),
-            off[0][1:, :].ravel(),
-            off[1][:-1, :].ravel(),
-            off[2][:, 1:].ravel(),
-            off[3][:, :-1].ravel(),
+            J[0].ravel(),
+            J[1, 1:, :].ravel(),
+            J[2, :-1, :].ravel(),
+            J[3, :, 1:].ravel(),
+            J[4, :, :-1].ravel(),
         ]
     )
 
@@ -116,9 +66,82 @@ def jacobian(grid: Grid, R: float, dt: float, state: LocalState, p: Array) -> sp
 
 def residual_d_dn(grid: Grid, R: float, dt: float, state: LocalState, p: Array) -> Array:
     """``dR/dn`` at fixed fluid pressure, (n_unknowns, 3)."""
-    d = eccentricity_derivatives(state)  # fields (3, nt, np)
-    dR = _poiseuille(grid, d.f, p) - _sources(grid, R, dt, d, 0.0)
-    return np.ascontiguousarray(dR.reshape(3, -1).T)
+    d = state.d_dn()  # fields (3, nt, np)
+    out = np.empty((3, grid.theta.size - 2, grid.phi.size - 2))
+    geometry = _geometry(grid, R, dt)
+    zero = np.zeros(grid.shape)
+    for k in range(3):
+        _rows(*geometry, d.f[k], d.u_theta[k], d.u_phi[k], d.u_t[k], zero, p, out[k])
+    return np.ascontiguousarray(out.reshape(3, -1).T)
+
+
+def _geometry(
+    grid: Grid, R: float, dt: float
+) -> tuple[Array, Array, float, float, float, float, float]:
+    """The grid factors of the rows: sin(theta_i) (nt,), sin(theta_{i+1/2}) / d_theta^2
+    (nt-1,), 1 / d_phi^2, R (m), dt (s), d_theta, d_phi (rad)."""
+    return (
+        grid.sin_theta[:, 0],
+        grid.sin_theta_face[:, 0] / grid.d_theta**2,
+        1.0 / grid.d_phi**2,
+        R,
+        dt,
+        grid.d_theta,
+        grid.d_phi,
+    )
+
+
+_jit = numba.njit(cache=True, nogil=True)
+
+
+@_jit
+def _rows(  # type: ignore[no-untyped-def]
+    s, a_t, a_p, R, dt, d_theta, d_phi, f, u_theta, u_phi, u_t, u_t_prev, p, out
+):
+    """The rows of (27) written out in the module docstring, into ``out`` (nt-2, np-2)."""
+    for i in range(1, p.shape[0] - 1):
+        si = s[i]
+        for j in range(1, p.shape[1] - 1):
+            q_n = a_t[i - 1] * 0.5 * (f[i, j] + f[i - 1, j]) * (p[i, j] - p[i - 1, j])
+            q_s = a_t[i] * 0.5 * (f[i + 1, j] + f[i, j]) * (p[i + 1, j] - p[i, j])
+            q_w = a_p * 0.5 * (f[i, j] + f[i, j - 1]) * (p[i, j] - p[i, j - 1])
+            q_e = a_p * 0.5 * (f[i, j + 1] + f[i, j]) * (p[i, j + 1] - p[i, j])
+            div = (u_theta[i + 1, j] - u_theta[i - 1, j]) / (2.0 * d_theta) + (
+                u_phi[i, j + 1] - u_phi[i, j - 1]
+            ) / (2.0 * d_phi)
+            squeeze = R * si * (u_t[i, j] - u_t_prev[i, j]) / dt
+            out[i - 1, j - 1] = si * (q_s - q_n) + (q_e - q_w) - R * si * (div + squeeze)
+
+
+@_jit
+def _jacobian(  # type: ignore[no-untyped-def]
+    s, a_t, a_p, R, dt, d_theta, d_phi, f, df, du_theta, du_phi, du_t, p, J
+):
+    """Derivatives of :func:`_rows` with respect to the centre and the theta-, theta+,
+    phi-, phi+ neighbours' pressures, into J (5, nt-2, np-2)."""
+    for i in range(1, p.shape[0] - 1):
+        si = s[i]
+        w_t = R * si / (2.0 * d_theta)
+        w_p = R * si / (2.0 * d_phi)
+        for j in range(1, p.shape[1] - 1):
+            centre = -R * R * si * si * du_t[i, j] / dt
+            k = 0
+            for ni, nj, g in (
+                (i - 1, j, si * a_t[i - 1]),
+                (i + 1, j, si * a_t[i]),
+                (i, j - 1, a_p),
+                (i, j + 1, a_p),
+            ):
+                dp = p[ni, nj] - p[i, j]
+                face = 0.5 * (f[i, j] + f[ni, nj])
+                centre += g * (0.5 * df[i, j] * dp - face)
+                k += 1
+                J[k, i - 1, j - 1] = g * (0.5 * df[ni, nj] * dp + face)
+            J[0, i - 1, j - 1] = centre
+            J[1, i - 1, j - 1] += w_t * du_theta[i - 1, j]
+            J[2, i - 1, j - 1] -= w_t * du_theta[i + 1, j]
+            J[3, i - 1, j - 1] += w_p * du_phi[i, j - 1]
+            J[4, i - 1, j - 1] -= w_p * du_phi[i, j + 1]
 
 
 def area_weights(grid: Grid, R: float) -> Array:
