@@ -17,8 +17,8 @@ from solver.grid import Grid, make_grid
 from solver.linear import Factorization, factorize
 from solver.newton import History, StepProblem, solve_pressure, solve_reference
 from solver.parameters import Parameters
+from solver.reynolds import jacobian_data, residual_d_dn, volume
 from solver.reynolds import load as load_integral
-from solver.reynolds import volume
 from solver.wear import wear_rate
 
 Array = NDArray[np.float64]
@@ -156,6 +156,19 @@ class Solver:
         self._state = self.initial_state()
         self._factor: Factorization | None = None
         """The factorisation of ``state.jacobian``, made again after a restore."""
+        self._compile()
+
+    def _compile(self) -> None:
+        """Compile the model's node loops now (or load them from numba's cache), so that
+        the first sample of a live run does not wait seconds for it."""
+        s, g = self._state, self.grid
+        prob = StepProblem(
+            self.parameters, g, s.wear_depth, s.rho_h, s.eccentricity, np.zeros(3), 1.0
+        )
+        st = prob.evaluate(s.pressure, s.eccentricity)
+        prob.residual(s.pressure, st)
+        jacobian_data(g, prob.R, prob.dt, st, s.pressure)
+        residual_d_dn(g, prob.R, prob.dt, st, s.pressure)
 
     def initial_state(self, load: ArrayLike | None = None) -> SolverState:
         """State before the first step: ``start='separated'`` (centred head) or ``'dry'``.
