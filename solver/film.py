@@ -261,33 +261,28 @@ def _fields(  # type: ignore[no-untyped-def]
                 -0.5 * W_p * dh_dp,
             )
             film[i, j] = fl
-            for q, v in enumerate(
-                (
-                    h0,
-                    h,
-                    p_c,
-                    pij + p_c,
-                    v_sl,
-                    1.0 if fl else 0.0,
-                    f,
-                    s * rho * h * U_t,
-                    rho * h * U_p,
-                    rho * h,
-                    df,
-                    dut,
-                    dup,
-                    dutt,
-                    U_t,
-                    U_p,
-                    W_t,
-                    W_p,
-                    inv_vsl,
-                    rho,
-                    mu,
-                    dmu_g,
-                )
-            ):
-                out[q, i, j] = v
+            out[0, i, j] = h0
+            out[1, i, j] = h
+            out[2, i, j] = p_c
+            out[3, i, j] = pij + p_c
+            out[4, i, j] = v_sl
+            out[5, i, j] = 1.0 if fl else 0.0
+            out[6, i, j] = f
+            out[7, i, j] = s * rho * h * U_t
+            out[8, i, j] = rho * h * U_p
+            out[9, i, j] = rho * h
+            out[10, i, j] = df
+            out[11, i, j] = dut
+            out[12, i, j] = dup
+            out[13, i, j] = dutt
+            out[14, i, j] = U_t
+            out[15, i, j] = U_p
+            out[16, i, j] = W_t
+            out[17, i, j] = W_p
+            out[18, i, j] = inv_vsl
+            out[19, i, j] = rho
+            out[20, i, j] = mu
+            out[21, i, j] = dmu_g
             dpt_dn[0, i, j] = 0.0 if fl else c * r0 / k_d
             dpt_dn[1, i, j] = 0.0 if fl else c * r1 / k_d
             dpt_dn[2, i, j] = 0.0 if fl else c * r2 / k_d
