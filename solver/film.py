@@ -6,9 +6,11 @@ to the node's own fluid pressure (the paper's (32)-(35)) and with respect to the
 components of the dimensionless eccentricity n (for the coupled algorithm). Every
 quantity at a node depends only on that node's pressure, so the derivatives are local.
 
-The node formulas are compiled loops (numba, :func:`_fields`): as numpy array expressions
-they were about 80 passes over the grid per evaluation, several times the cost of one
-compiled pass (README, "Algorithms").
+The node formulas are compiled loops (numba, :func:`_fields` and :func:`_fields_d_dn`): one
+pass over the grid instead of about 80 numpy array expressions; the derivatives in n, the
+costliest part, are 4x faster so (README, "Benchmarks"). Density, viscosity and velocities
+are the formulas of :mod:`solver.fluid` and (21)-(25), node by node
+(``tests/solver/test_film.py`` checks them against those array expressions).
 """
 
 from __future__ import annotations
@@ -91,7 +93,7 @@ def geometric_gap(P: Parameters, grid: Grid, n: Array) -> Array:
 
 
 def _constants(P: Parameters) -> Array:
-    """The parameters :func:`_node` reads, in its order."""
+    """The parameters :func:`_fields` reads, in its order."""
     return np.array(
         [
             P.clearance,
