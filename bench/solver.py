@@ -20,36 +20,21 @@ import resource
 import subprocess
 import sys
 import time
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from solver import Parameters
-
 SAMPLES_PER_CYCLE = 70
-
-
-def gait_inputs(
-    P: Parameters, samples: int, cycles: int = 1
-) -> tuple[np.ndarray, np.ndarray, float]:
-    """subject01's gait in the cup frame of ``P``: loads (k, 3) N, omega (k, 3) rad/s and
-    the time step, s, for ``cycles`` cycles of ``samples`` steps."""
-    from solver import hip_to_cup
-    from solver.gait import make_cycle
-
-    c = make_cycle('opensim-subject01', samples_per_cycle=samples, cycles=cycles)
-    N = hip_to_cup(c.load, P.inclination, P.anteversion)
-    W = hip_to_cup(c.omega, P.inclination, P.anteversion)
-    return N, W, c.period / samples
 
 
 def worker(algorithm: str, n: int, steps: int, tol_N: float) -> dict:
     """Run ``steps`` gait steps; returns timings and per-step answers."""
     from solver import Parameters, Solver
+    from solver.gait import cup_frame_inputs
 
     P = Parameters(n_theta=n, n_phi=n, algorithm=algorithm, tol_N=tol_N)
-    N, W, dt = gait_inputs(P, SAMPLES_PER_CYCLE, -(-steps // SAMPLES_PER_CYCLE))
+    N, W, dt = cup_frame_inputs(
+        P, samples_per_cycle=SAMPLES_PER_CYCLE, cycles=-(-steps // SAMPLES_PER_CYCLE)
+    )
     s = Solver(P)
     times, its, solves, facts, ecc, p_max, h_min, vol, rss = [], [], [], [], [], [], [], [], []
     for k in range(steps):

@@ -17,7 +17,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from bench.solver import gait_inputs
+from solver.gait import cup_frame_inputs
 
 
 class CycleWear(NamedTuple):
@@ -33,7 +33,7 @@ def cycle_wear(n: int, samples: int, algorithm: str = 'coupled', tol_N: float = 
     from solver import Parameters, Solver, annual_wear_rate
 
     P = Parameters(n_theta=n, n_phi=n, algorithm=algorithm, tol_N=tol_N)
-    N, W, dt = gait_inputs(P, samples)
+    N, W, dt = cup_frame_inputs(P, samples_per_cycle=samples)
     s = Solver(P)
     results = [s.step(load=N[k], omega=W[k], dt=dt) for k in range(samples)]
     return CycleWear(

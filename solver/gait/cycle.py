@@ -17,9 +17,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from solver.errors import InputError
-from solver.frames import rotation_x, rotation_y, rotation_z
+from solver.frames import hip_to_cup, rotation_x, rotation_y, rotation_z
 from solver.gait.signals import PeriodicSignal
 from solver.gait.storage import read_storage
+from solver.parameters import Parameters
 
 Array = NDArray[np.float64]
 
@@ -273,3 +274,19 @@ def make_cycle(
         licence=licence,
         extra=extra,
     )
+
+
+def cup_frame_inputs(
+    P: Parameters,
+    *,
+    samples_per_cycle: int = 70,
+    cycles: int = 1,
+    source: str = 'opensim-subject01',
+) -> tuple[Array, Array, float]:
+    """A gait in the cup frame of ``P`` (its inclination and anteversion), ready for
+    :meth:`solver.Solver.step`: loads (k, 3) N, angular velocities (k, 3) rad/s and the
+    time step, s, for ``cycles`` cycles of ``samples_per_cycle`` samples of ``source``."""
+    c = make_cycle(source, samples_per_cycle=samples_per_cycle, cycles=cycles)
+    N = hip_to_cup(c.load, P.inclination, P.anteversion)
+    W = hip_to_cup(c.omega, P.inclination, P.anteversion)
+    return N, W, c.period / samples_per_cycle

@@ -8,14 +8,14 @@ import pytest
 
 import solver.coupled as coupled
 from solver import Parameters, Solver
+from solver.gait import cup_frame_inputs
 from solver.newton import History, StepProblem, solve_pressure
-from tests.solver.helpers import gait_inputs
 
 P = Parameters(n_theta=17, n_phi=17, tol_N=1e-4)
 
 
 def _run(steps: int, P: Parameters = P) -> tuple[Solver, list]:
-    N, W, dt = gait_inputs(P)
+    N, W, dt = cup_frame_inputs(P)
     s = Solver(P)
     return s, [s.step(load=N[k], omega=W[k], dt=dt) for k in range(steps)]
 
@@ -35,7 +35,7 @@ def test_answer_is_the_fixed_point_of_the_papers_pressure_newton() -> None:
     # the joint loop must converge to what the paper's projected Newton (38) converges to
     # at that eccentricity, not to some other solution of p >= 0 (e.g. the complementarity
     # solution, which differs on ~1000 nodes at the cavitation boundary)
-    N, W, dt = gait_inputs(P)
+    N, W, dt = cup_frame_inputs(P)
     s = Solver(P)
     for k in range(12):
         before = s.state
@@ -67,7 +67,7 @@ def test_pressure_predictor_saves_updates() -> None:
     # a state whose pressure rate is zeroed starts from the last pressure instead
     _, results = _run(21)
     predicted = sum(r.linear_solves for r in results[6:])
-    N, W, dt = gait_inputs(P)
+    N, W, dt = cup_frame_inputs(P)
     cold = Solver(P)
     for k in range(6):
         cold.step(load=N[k], omega=W[k], dt=dt)

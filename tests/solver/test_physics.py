@@ -11,9 +11,9 @@ import pytest
 from solver import Parameters, Solver
 from solver.closed_form import dry_eccentricity
 from solver.film import geometric_gap
+from solver.gait import cup_frame_inputs
 from solver.grid import make_grid
 from solver.reynolds import load
-from tests.solver.helpers import gait_inputs
 
 
 def test_load_in_xy_plane_with_omega_about_z_is_symmetric_in_theta() -> None:
@@ -85,7 +85,7 @@ def test_wear_is_zero_where_sliding_is_zero() -> None:
 
 def test_wear_is_monotone_and_linear_in_the_wear_factor() -> None:
     P = Parameters(n_theta=17, n_phi=17)
-    N, W, dt = gait_inputs(P)
+    N, W, dt = cup_frame_inputs(P)
     runs = {}
     for k_w in (1e-16, 2e-16):
         s = Solver(P.replace(wear_factor=k_w))
@@ -107,7 +107,7 @@ def test_wear_is_monotone_and_linear_in_the_wear_factor() -> None:
 
 def test_zero_wear_factor_gives_no_wear() -> None:
     P = Parameters(n_theta=15, n_phi=15, wear_factor=0.0)
-    N, W, dt = gait_inputs(P)
+    N, W, dt = cup_frame_inputs(P)
     s = Solver(P)
     for k in range(10):
         r = s.step(load=N[k], omega=W[k], dt=dt)

@@ -13,12 +13,12 @@ from solver import (
     SolverState,
     annual_wear_rate,
 )
-from tests.solver.helpers import gait_inputs
+from solver.gait import cup_frame_inputs
 
 
 def test_short_gait_run_converges_and_balances_the_load() -> None:
     P = Parameters(n_theta=21, n_phi=21)
-    N, W, dt = gait_inputs(P)
+    N, W, dt = cup_frame_inputs(P)
     s = Solver(P)
     full_film = []
     for k in range(70):
@@ -38,7 +38,7 @@ def test_short_gait_run_converges_and_balances_the_load() -> None:
 
 def test_state_round_trip_is_bit_identical(tmp_path) -> None:
     P = Parameters(n_theta=15, n_phi=15)
-    N, W, dt = gait_inputs(P)
+    N, W, dt = cup_frame_inputs(P)
     straight = Solver(P)
     for k in range(10):
         if k == 5:
@@ -60,7 +60,7 @@ def test_checkpoint_of_an_earlier_version_still_resumes() -> None:
     # no pressure_rate and no jacobian: the next step starts cold and converges to the same
     # answer within the tolerances
     P = Parameters(n_theta=15, n_phi=15, tol_N=1e-4)
-    N, W, dt = gait_inputs(P)
+    N, W, dt = cup_frame_inputs(P)
     straight = Solver(P)
     for k in range(5):
         straight.step(load=N[k], omega=W[k], dt=dt)
@@ -81,7 +81,7 @@ def test_checkpoint_of_an_earlier_version_still_resumes() -> None:
 def test_restore_rejects_a_jacobian_of_another_grid() -> None:
     s = Solver(Parameters(n_theta=9, n_phi=9))
     other = Solver(Parameters(n_theta=11, n_phi=11))
-    N, W, dt = gait_inputs(other.parameters)
+    N, W, dt = cup_frame_inputs(other.parameters)
     for k in range(3):
         other.step(load=N[k], omega=W[k], dt=dt)
     state = other.state
@@ -95,7 +95,7 @@ def test_restore_rejects_a_jacobian_of_another_grid() -> None:
 
 def test_failed_step_leaves_the_state_exactly_as_before() -> None:
     P = Parameters(n_theta=15, n_phi=15)
-    N, W, dt = gait_inputs(P)
+    N, W, dt = cup_frame_inputs(P)
     s = Solver(P)
     for k in range(8):
         s.step(load=N[k], omega=W[k], dt=dt)
@@ -146,7 +146,7 @@ def test_coupled_and_reference_algorithms_agree() -> None:
     # tight load tolerance: at the paper's 1e-2 the trapped-film pockets of the mixed regime
     # make the wear of the reference scheme depend on where its inner loop stops
     P = Parameters(n_theta=17, n_phi=17, tol_N=1e-4)
-    N, W, dt = gait_inputs(P)
+    N, W, dt = cup_frame_inputs(P)
     runs = {}
     for algorithm in ('coupled', 'reference'):
         s = Solver(P.replace(algorithm=algorithm))
