@@ -1,12 +1,14 @@
-"""Wear studies of the README: one subject01 cycle per grid, time step and tolerance.
+"""Wear studies of the README: subject01 cycles per grid, time step, tolerance and cycle.
 
     python -m bench.wear grids [--grids 21,41,61,81,101]
     python -m bench.wear steps [--grid 41] [--steps-per-cycle 35,70,140,280,560]
     python -m bench.wear tolerance [--grid 21] [--tols 1e-2,1e-3,1e-4]
+    python -m bench.wear cycles [--grid 41] [--cycles 10] [--start separated|dry]
 
-Each run plays one subject01 cycle (separated start, Table 1 parameters) and reports the
-annual wear rate of eq. (44) from the wear volume of the cycle, the fraction of steps with
-no node in contact, and the linear solves. ``tolerance`` runs both algorithms.
+Each run plays one subject01 cycle (separated start, Table 1 parameters; ``cycles`` plays
+that many in a row and reports each) and reports the annual wear rate of eq. (44) from the
+wear volume of the cycle, the fraction of steps with no node in contact, and the linear
+solves. ``tolerance`` runs both algorithms.
 """
 
 from __future__ import annotations
@@ -22,26 +24,49 @@ from solver.gait import cup_frame_inputs
 
 class CycleWear(NamedTuple):
     annual_rate: float
-    """mm^3/year, eq. (44)."""
+    """mm^3/year, eq. (44), from the wear volume of the cycle."""
     full_film_fraction: float
+    h_min: float
+    """Mean over the cycle's steps of the minimum film thickness, m."""
+    updates: float
+    """Newton updates per step."""
     linear_solves: int
     factorizations: int
 
 
-def cycle_wear(n: int, samples: int, algorithm: str = 'coupled', tol_N: float = 1e-2) -> CycleWear:
-    """One subject01 cycle of ``samples`` steps on ``n x n`` nodes."""
+def wear_per_cycle(
+    n: int,
+    samples: int,
+    algorithm: str = 'coupled',
+    tol_N: float = 1e-2,
+    cycles: int = 1,
+    start: str = 'separated',
+) -> list[CycleWear]:
+    """``cycles`` consecutive subject01 cycles of ``samples`` steps on ``n x n`` nodes."""
     from solver import Parameters, Solver, annual_wear_rate
 
-    P = Parameters(n_theta=n, n_phi=n, algorithm=algorithm, tol_N=tol_N)
-    N, W, dt = cup_frame_inputs(P, samples_per_cycle=samples)
+    P = Parameters(n_theta=n, n_phi=n, algorithm=algorithm, tol_N=tol_N, start=start)
+    N, W, dt = cup_frame_inputs(P, samples_per_cycle=samples, cycles=cycles)
     s = Solver(P)
-    results = [s.step(load=N[k], omega=W[k], dt=dt) for k in range(samples)]
-    return CycleWear(
-        annual_wear_rate(results[-1].wear_volume),
-        float(np.mean([r.full_film for r in results])),
-        sum(r.linear_solves for r in results),
-        sum(r.factorizations for r in results),
-    )
+    out = []
+    for c in range(cycles):
+        rs = [s.step(load=N[k], omega=W[k], dt=dt) for k in range(c * samples, (c + 1) * samples)]
+        out.append(
+            CycleWear(
+                annual_wear_rate(sum(r.wear_volume_increment for r in rs)),
+                float(np.mean([r.full_film for r in rs])),
+                float(np.mean([r.h_min for r in rs])),
+                float(np.mean([r.iterations for r in rs])),
+                sum(r.linear_solves for r in rs),
+                sum(r.factorizations for r in rs),
+            )
+        )
+    return out
+
+
+def cycle_wear(n: int, samples: int, algorithm: str = 'coupled', tol_N: float = 1e-2) -> CycleWear:
+    """One subject01 cycle of ``samples`` steps on ``n x n`` nodes, from the separated start."""
+    return wear_per_cycle(n, samples, algorithm, tol_N)[0]
 
 
 def _ints(text: str) -> list[int]:
@@ -63,6 +88,10 @@ def main(argv: list[str] | None = None) -> int:
     o = sub.add_parser('tolerance')
     o.add_argument('--grid', type=int, default=21)
     o.add_argument('--tols', default='1e-2,1e-3,1e-4')
+    c = sub.add_parser('cycles')
+    c.add_argument('--grid', type=int, default=41)
+    c.add_argument('--cycles', type=int, default=10)
+    c.add_argument('--start', default='separated', choices=('separated', 'dry'))
     args = p.parse_args(argv)
     if args.study == 'grids':
         print('| grid | mm^3/year | full-film fraction | linear solves |\n|---|---|---|---|')
@@ -78,6 +107,16 @@ def main(argv: list[str] | None = None) -> int:
         for k in _ints(args.steps_per_cycle):
             w = cycle_wear(args.grid, k)
             print(f'| {k} | {w.annual_rate:.3f} | {w.full_film_fraction:.2f} |', flush=True)
+    elif args.study == 'cycles':
+        print(f'{args.grid} x {args.grid} nodes, {args.start} start, 70 steps per cycle')
+        print('| cycle | mm^3/year | full-film fraction | mean h_min nm | updates/step | LU/step |')
+        print('|---|---|---|---|---|---|')
+        for i, w in enumerate(wear_per_cycle(args.grid, 70, cycles=args.cycles, start=args.start)):
+            print(
+                f'| {i + 1} | {w.annual_rate:.3g} | {w.full_film_fraction:.2f} '
+                f'| {w.h_min * 1e9:.0f} | {w.updates:.1f} | {w.factorizations / 70:.1f} |',
+                flush=True,
+            )
     else:
         print('| tol_N | coupled | reference | difference | linear solves coupled / reference |')
         print('|---|---|---|---|---|')
