@@ -82,11 +82,6 @@ class LocalState(NamedTuple):
     demand (only a new factorisation needs them)."""
 
 
-def eccentricity_derivatives(st: LocalState) -> Coefficients:
-    """Derivatives of the coefficients with respect to n, each field (3, nt, np)."""
-    return st.d_dn()
-
-
 def geometric_gap(P: Parameters, grid: Grid, n: Array) -> Array:
     """Rigid gap ``h_g = c (1 - n . r_hat)`` of eq. (18), (nt, np) m."""
     return P.clearance * (1.0 - np.tensordot(n, grid.r_hat, axes=1))
