@@ -126,6 +126,8 @@ class MehlNode(Node):
         self._twists: dict[int, Any] = {}
         self._last_ns: int | None = None
         self._wear = WearProjection()
+        self.annual_rate = math.nan
+        """The last projected annual wear rate published on /mehl/wear, mm^3/year."""
         self.steps = 0
         self.failures = 0
         self.create_subscription(
@@ -277,6 +279,7 @@ class MehlNode(Node):
         annual = self._wear.update(
             ns / 1e9, result.wear_volume, float(self.get_parameter('cycle_period').value)
         )
+        self.annual_rate = annual
         g = self.solver.grid
         self._pub['/mehl/eccentricity'].publish(
             convert.eccentricity_message(ns, result.eccentricity)

@@ -38,7 +38,11 @@ class ReplaySummary:
     wear_volume: float
     wear_per_cycle: float
     annual_rate: float
-    """mm^3/year from the wear per cycle (eq. (44))."""
+    """mm^3/year from the wear per cycle over the whole replay (eq. (44))."""
+    last_cycle_rate: float
+    """mm^3/year from the wear of the last full cycle (the last /mehl/wear projection). Over
+    several cycles from the separated start this is the one to read: the first cycles are a
+    squeeze-film transient (README, "Wear over many cycles")."""
     wall_time: float
 
     def text(self) -> str:
@@ -52,7 +56,8 @@ class ReplaySummary:
                 f'wear:               {self.wear_volume * 1e9:.4e} mm^3 '
                 f'over {self.cycles:.2f} cycles '
                 f'({self.wear_per_cycle * 1e9:.4e} mm^3/cycle)',
-                f'annual wear rate:   {self.annual_rate:.3f} mm^3/year',
+                f'annual wear rate:   {self.annual_rate:.3f} mm^3/year over the replay, '
+                f'{self.last_cycle_rate:.3f} in its last cycle',
                 f'wall time:          {self.wall_time:.1f} s '
                 f'({self.wall_time / max(self.steps, 1):.3f} s/step)',
             ]
@@ -201,5 +206,6 @@ def _summary(
         wear_volume=volume,
         wear_per_cycle=per_cycle,
         annual_rate=annual_wear_rate(per_cycle),
+        last_cycle_rate=float(node.annual_rate),
         wall_time=wall,
     )

@@ -64,9 +64,11 @@ def test_one_answer_per_input_sample_with_its_stamp(short_bag: Path, results) ->
 
 def test_wear_is_monotone_and_the_summary_matches_the_bag(results) -> None:
     out, summary = results
-    volumes = [m.volume for _, m in _messages(out, '/mehl/wear')]
+    wear = [m for _, m in _messages(out, '/mehl/wear')]
+    volumes = [m.volume for m in wear]
     assert all(b >= a for a, b in itertools.pairwise(volumes)) and volumes[-1] > 0
     assert summary.wear_volume == pytest.approx(volumes[-1], rel=1e-12)
+    assert summary.last_cycle_rate == wear[-1].annual_rate > 0
     p_max = max(m.p_max for _, m in _messages(out, '/mehl/state'))
     assert summary.p_max == pytest.approx(p_max)
     assert 0.0 < summary.full_film_fraction <= 1.0
