@@ -10,7 +10,10 @@ The node formulas are compiled loops (numba, :func:`_fields` and :func:`_fields_
 pass over the grid instead of about 80 numpy array expressions; the derivatives in n, the
 costliest part, are 4x faster so (README, "Benchmarks"). Density, viscosity and velocities
 are the formulas of :mod:`solver.fluid` and (21)-(25), node by node
-(``tests/solver/test_film.py`` checks them against those array expressions).
+(``tests/solver/test_film.py`` checks them against those array expressions). They are
+written out here, not called as compiled functions from another module, because numba's
+on-disk cache (``cache=True``) does not see changes to functions defined in another file:
+an edit of ``solver/fluid.py`` would leave the old formulas in the cached kernel.
 """
 
 from __future__ import annotations
