@@ -10,9 +10,12 @@ from typing import Any
 
 from hip_mehl_ros.env import ensure_ros_environment
 from hip_mehl_ros.errors import HipMehlError
-from hip_mehl_ros.session import interruptible, ros_session, spin_until_interrupted
+from hip_mehl_ros.session import interruptible, ros_session, spin_for, spin_until_interrupted
 from solver import ALGORITHMS, SolverError
 from solver.gait import SOURCES
+
+DRAIN_S = 0.5
+"""Spin this long (s) after a live node stops, so that a recorder takes the last answers."""
 
 
 def _grid(text: str) -> tuple[int, int]:
@@ -238,6 +241,8 @@ def _node(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         spin_until_interrupted(executor)
+        node.close()  # the step in progress ends; its answers reach the recorder:
+        spin_for(executor, DRAIN_S)
         print(f'hip-mehl node: {node.steps} steps, {node.failures} failed', file=sys.stderr)
     return 0
 

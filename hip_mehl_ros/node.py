@@ -6,16 +6,26 @@ sample, stamped with the sample's stamp: ``/mehl/state`` (also when the step fai
 ``converged = false`` and the reason) and ``/diagnostics``; for converged steps also
 ``/mehl/eccentricity``, ``/mehl/pressure`` and ``/mehl/wear``. ``/mehl/config`` (latched)
 carries the solver parameters as JSON.
+
+The subscription callbacks only pair the samples and queue them; a worker thread solves
+them in stamp order. So the executor keeps taking messages off the middleware while a step
+runs: a solver slower than the input stream builds a backlog in the node (reported on
+``/diagnostics`` as ``backlog`` and ``lag_s``, and logged), instead of overflowing the
+subscriptions' keep-last queues, where samples would be lost without a word, and a recorder
+in the same executor keeps recording every input. Past ``max_backlog`` queued samples a new
+sample is answered at once with an error (it is still in a recording's inputs).
 """
 
 from __future__ import annotations
 
 import json
 import math
+import threading
 import time
+import traceback
 from collections import deque
 from dataclasses import fields
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
@@ -36,9 +46,15 @@ NODE_DEFAULTS: dict[str, Any] = {
     'sync_tolerance': 0.0,
     'first_dt': 1.1 / 70,
     'cycle_period': 1.1,
+    'max_backlog': 100_000,
 }
 """The node's own parameters: topics, QoS depth, pairing tolerance (s), dt of the first
-sample (s), and the gait period used for the annual wear projection (s)."""
+sample (s), the gait period used for the annual wear projection (s), and the most paired
+samples that may wait for the solver."""
+BEHIND_WARNING_S = 1.0
+"""Lag (s) between a sample's arrival and its step above which the node warns (at most
+every :data:`WARNING_INTERVAL_S`)."""
+WARNING_INTERVAL_S = 10.0
 DECLARED: dict[str, Any] = {**Parameters().to_dict(), **NODE_DEFAULTS}
 """Every parameter the node declares, with its default (which fixes its type)."""
 
@@ -102,8 +118,21 @@ class WearProjection:
         return (volume - v0) / (t - t0) * period * 1e6 * 1e9
 
 
+class Pending(NamedTuple):
+    """A paired sample waiting for the solver."""
+
+    wrench: Any
+    twist: Any
+    arrived: float
+    """``time.monotonic()`` when it was paired, s."""
+
+
 class MehlNode(Node):
-    """rclpy node around :class:`solver.Solver`."""
+    """rclpy node around :class:`solver.Solver`; steps run on a worker thread of its own.
+
+    Call :meth:`close` (or :meth:`destroy_node`) to stop the worker; it finishes the step
+    in progress, and samples still queued are not solved (they are logged).
+    """
 
     def __init__(
         self,
@@ -130,6 +159,16 @@ class MehlNode(Node):
         """The last projected annual wear rate published on /mehl/wear, mm^3/year."""
         self.steps = 0
         self.failures = 0
+        self.max_backlog_seen = 0
+        """The longest queue of samples waiting for the solver so far."""
+        self._inbox: deque[Pending] = deque()
+        self._wake = threading.Condition()
+        self._busy = False
+        self._stopping = False
+        self._step_lock = threading.Lock()
+        """Held by a step; parameter changes wait for it."""
+        self._warned_at = -math.inf
+        self._worker = threading.Thread(target=self._work, name='hip_mehl-solver', daemon=True)
         self.create_subscription(
             self._msg('geometry_msgs/msg/WrenchStamped'),
             self.get_parameter('wrench_topic').value,
@@ -149,6 +188,80 @@ class MehlNode(Node):
             for topic, kind in OUTPUT_TOPICS.items()
         }
         self._publish_config()
+        self._worker.start()
+
+    # --- worker --------------------------------------------------------------------
+
+    @property
+    def backlog(self) -> int:
+        """Paired samples waiting for the solver."""
+        return len(self._inbox)
+
+    def idle(self) -> bool:
+        """True when no sample is queued or being solved."""
+        with self._wake:
+            return not self._inbox and not self._busy
+
+    def close(self) -> None:
+        """Stop the worker after the step in progress; samples still queued are logged."""
+        with self._wake:
+            self._stopping = True
+            left = len(self._inbox)
+            self._inbox.clear()
+            self._wake.notify_all()
+        if self._worker.is_alive() and self._worker is not threading.current_thread():
+            self._worker.join()
+        if left:
+            self.get_logger().warning(
+                f'stopped with {left} paired sample(s) not solved (a recording has them as '
+                'inputs; replaying it solves them)'
+            )
+
+    def destroy_node(self) -> None:
+        self.close()
+        super().destroy_node()
+
+    def _enqueue(self, wrench: Any, twist: Any) -> None:
+        limit = int(self.get_parameter('max_backlog').value)
+        with self._wake:
+            stopping = self._stopping
+            if not stopping and len(self._inbox) < limit:
+                self._inbox.append(Pending(wrench, twist, time.monotonic()))
+                self.max_backlog_seen = max(self.max_backlog_seen, len(self._inbox))
+                self._wake.notify()
+                return
+        ns = convert.stamp_ns(wrench.header.stamp)
+        why = (
+            'the node is stopping'
+            if stopping
+            else f'{limit} samples already wait for the solver (max_backlog)'
+        )
+        error = (
+            f'HipMehlError: {why}; the sample at {ns} ns is not solved (a recording has it '
+            'as an input)'
+        )
+        self._answer_error(ns, error, time.perf_counter())
+
+    def _work(self) -> None:
+        while True:
+            with self._wake:
+                while not self._inbox and not self._stopping:
+                    self._wake.wait()
+                if self._stopping:
+                    return
+                item = self._inbox.popleft()
+                self._busy = True
+            lag = time.monotonic() - item.arrived
+            try:
+                with self._step_lock:
+                    self.process(item.wrench, item.twist, lag=lag)
+            except Exception as exc:  # a bug must not stop the node: answer and go on
+                ns = convert.stamp_ns(item.wrench.header.stamp)
+                self.get_logger().error(traceback.format_exc())
+                self._answer_error(ns, f'internal error: {type(exc).__name__}: {exc}', 0.0)
+            finally:
+                with self._wake:
+                    self._busy = False
 
     @staticmethod
     def _msg(kind: str) -> Any:
@@ -171,6 +284,11 @@ class MehlNode(Node):
                     successful=False,
                     reason=f'{name} = {value!r}: must be a non-negative number of seconds',
                 )
+            if name == 'max_backlog' and not (isinstance(value, int) and value >= 1):
+                return SetParametersResult(
+                    successful=False,
+                    reason=f'max_backlog = {value!r}: must be a positive number of samples',
+                )
             if name == 'cycle_period' and not (
                 isinstance(value, float) and value > 0 and math.isfinite(value)
             ):
@@ -183,7 +301,8 @@ class MehlNode(Node):
                 new = self._solver_parameters(changes)
             except (ParameterError, TypeError) as exc:
                 return SetParametersResult(successful=False, reason=str(exc))
-            self.solver.parameters = new
+            with self._step_lock:
+                self.solver.parameters = new
             self._publish_config(new)
         return SetParametersResult(successful=True)
 
@@ -225,7 +344,7 @@ class MehlNode(Node):
                 return
             wrench, twist = self._wrenches.pop(pair[0]), self._twists.pop(pair[1])
             self._drop_older_than(pair[0] - tol)
-            self.process(wrench, twist)
+            self._enqueue(wrench, twist)
 
     def _drop_older_than(self, ns: int) -> None:
         for name, buf in (('wrench', self._wrenches), ('twist', self._twists)):
@@ -235,8 +354,9 @@ class MehlNode(Node):
 
     # --- one step --------------------------------------------------------------------
 
-    def process(self, wrench: Any, twist: Any) -> None:
-        """Solve the step of one paired sample and publish its answers."""
+    def process(self, wrench: Any, twist: Any, lag: float = 0.0) -> None:
+        """Solve the step of one paired sample and publish its answers (the worker's job;
+        ``lag`` is the time the sample waited, s)."""
         ns = convert.stamp_ns(wrench.header.stamp)
         P = self.solver.parameters
         start = time.perf_counter()
@@ -255,23 +375,7 @@ class MehlNode(Node):
                 raise HipMehlError(msg)
             result = self.solver.step(load=N_ref, omega=omega, dt=dt)
         except (HipMehlError, SolverError) as exc:
-            self.failures += 1
-            error = f'{type(exc).__name__}: {exc}'
-            self.get_logger().error(f'sample at {ns} ns: {error}')
-            self._pub[STATE_TOPIC].publish(
-                convert.state_message(
-                    ns,
-                    load_reference=N_ref,
-                    omega=omega,
-                    dt=dt,
-                    step_time=time.perf_counter() - start,
-                    error=error,
-                    eccentricity=self.solver.state.eccentricity,
-                )
-            )
-            self._pub['/diagnostics'].publish(
-                convert.diagnostics_message(ns, 'hip_mehl: step', 2, error, {'stamp_ns': str(ns)})
-            )
+            self._answer_error(ns, f'{type(exc).__name__}: {exc}', start, N_ref, omega, dt)
             return
         self._last_ns = ns
         self.steps += 1
@@ -305,6 +409,44 @@ class MehlNode(Node):
                     'iterations': str(result.iterations),
                     'step_time_s': f'{elapsed:.4f}',
                     'regime': 'full-film' if result.full_film else 'mixed',
+                    'backlog': str(self.backlog),
+                    'lag_s': f'{lag:.3f}',
                 },
             )
+        )
+        if lag > BEHIND_WARNING_S and time.monotonic() - self._warned_at > WARNING_INTERVAL_S:
+            self._warned_at = time.monotonic()
+            self.get_logger().warning(
+                f'the solver is {lag:.1f} s behind the input stream ({self.backlog} samples '
+                f'queued, {elapsed:.3f} s per step): samples are queued, none is dropped up '
+                'to max_backlog'
+            )
+
+    def _answer_error(
+        self,
+        ns: int,
+        error: str,
+        start: float,
+        N_ref: Any = None,
+        omega: Any = None,
+        dt: float = math.nan,
+    ) -> None:
+        """Publish the failed answer of the sample at ``ns``: /mehl/state and /diagnostics."""
+        nan3 = np.full(3, math.nan)
+        with self._wake:
+            self.failures += 1
+        self.get_logger().error(f'sample at {ns} ns: {error}')
+        self._pub[STATE_TOPIC].publish(
+            convert.state_message(
+                ns,
+                load_reference=nan3 if N_ref is None else N_ref,
+                omega=nan3 if omega is None else omega,
+                dt=dt,
+                step_time=time.perf_counter() - start if start else 0.0,
+                error=error,
+                eccentricity=self.solver.state.eccentricity,
+            )
+        )
+        self._pub['/diagnostics'].publish(
+            convert.diagnostics_message(ns, 'hip_mehl: step', 2, error, {'stamp_ns': str(ns)})
         )

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import signal
 import threading
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
@@ -69,3 +70,10 @@ def spin_until_interrupted(executor: Any, slice_s: float = 0.2) -> None:
     after the solver step in progress)."""
     while not _STOP.is_set():
         executor.spin_once(timeout_sec=slice_s)
+
+
+def spin_for(executor: Any, seconds: float) -> None:
+    """Spin for ``seconds`` (lets subscribers such as a recorder take messages in flight)."""
+    end = time.monotonic() + seconds
+    while (left := end - time.monotonic()) > 0:
+        executor.spin_once(timeout_sec=min(left, 0.05))

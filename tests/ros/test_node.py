@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import itertools
 import json
+import threading
+import time
 from typing import Any
 
 import numpy as np
@@ -157,6 +159,80 @@ def test_a_bad_sample_is_answered_and_loses_nothing(setup) -> None:
     assert len(probe.got['/mehl/pressure']) == 2
 
 
+def _stream(probe: Probe, stamps: list[int], period: float) -> threading.Thread:
+    """Publish a sample per ``period`` (s) from a thread of its own, as an implant stream
+    does, whatever the node's executor is doing."""
+
+    def run() -> None:
+        for ns in stamps:
+            probe.send(ns, LOAD, OMEGA)
+            time.sleep(period)
+
+    t = threading.Thread(target=run)
+    t.start()
+    return t
+
+
+SLOW = [Parameter('n_theta', value=41), Parameter('n_phi', value=41)]
+"""Steps of 10-100 ms: slower than the 250 Hz streams below."""
+
+
+def test_a_solver_slower_than_the_stream_loses_no_sample(context, spinner) -> None:
+    # subscription queues of 8 samples; while a step runs, the stream sends several
+    node = MehlNode(context=context, parameter_overrides=[*SLOW, Parameter('qos_depth', value=8)])
+    probe = Probe(context)
+    spinner.add(node, probe.node)
+    spinner.until(probe.connected)
+    stamps = [1_000_000_000 + k * 15_700_000 for k in range(40)]
+    sender = _stream(probe, stamps, 0.004)
+    spinner.until(lambda: len(probe.got['/mehl/state']) == len(stamps), timeout=120)
+    sender.join()
+    states = probe.got['/mehl/state']
+    assert [convert.stamp_ns(m.header.stamp) for m in states] == stamps
+    assert all(s.converged for s in states)
+    assert [s.dt for s in states[1:]] == pytest.approx([0.0157] * (len(stamps) - 1))
+    # the samples waited in the node, more of them than a subscription queue holds
+    assert node.max_backlog_seen > 8
+    values = [{v.key: v.value for v in d.status[0].values} for d in probe.got['/diagnostics']]
+    assert max(int(v['backlog']) for v in values) > 8
+    assert max(float(v['lag_s']) for v in values) > 0.0
+
+
+def test_past_max_backlog_a_sample_is_answered_with_an_error(context, spinner) -> None:
+    node = MehlNode(context=context, parameter_overrides=[*SLOW, Parameter('max_backlog', value=2)])
+    probe = Probe(context)
+    spinner.add(node, probe.node)
+    spinner.until(probe.connected)
+    stamps = [1_000_000_000 + k * 15_700_000 for k in range(20)]
+    sender = _stream(probe, stamps, 0.004)
+    spinner.until(lambda: len(probe.got['/mehl/state']) == len(stamps), timeout=120)
+    sender.join()
+    states = probe.got['/mehl/state']
+    answered = sorted(convert.stamp_ns(m.header.stamp) for m in states)
+    assert answered == stamps  # each sample answered once, solved or not
+    rejected = [s for s in states if 'max_backlog' in s.error]
+    assert rejected and all(not s.converged and 'is not solved' in s.error for s in rejected)
+    assert all(s.converged for s in states if s not in rejected)
+    assert node.failures == len(rejected) and node.steps == len(stamps) - len(rejected)
+
+
+def test_close_stops_after_the_step_in_progress(context, spinner) -> None:
+    node = MehlNode(context=context, parameter_overrides=list(SLOW))
+    probe = Probe(context)
+    spinner.add(node, probe.node)
+    spinner.until(probe.connected)
+    sender = _stream(probe, [1_000_000_000 + k * 15_700_000 for k in range(30)], 0.001)
+    spinner.until(lambda: node.backlog > 0)
+    node.close()
+    sender.join()
+    assert not node._worker.is_alive() and node.backlog == 0
+    steps = node.steps
+    assert 0 <= steps < 30
+    for _ in range(20):  # samples arriving after close are not solved
+        spinner.executor.spin_once(timeout_sec=0.01)
+    assert node.steps == steps
+
+
 def test_parameters_are_validated_with_a_reason(context) -> None:
     node = MehlNode(context=context, parameter_overrides=list(GRID))
     try:
@@ -168,6 +244,8 @@ def test_parameters_are_validated_with_a_reason(context) -> None:
         assert not r.successful and "algorithm = 'fastest'" in r.reason
         r = node.set_parameters([Parameter('sync_tolerance', value=-0.5)])[0]
         assert not r.successful and 'sync_tolerance' in r.reason
+        r = node.set_parameters([Parameter('max_backlog', value=0)])[0]
+        assert not r.successful and 'max_backlog = 0: must be a positive' in r.reason
         assert node.solver.parameters == Parameters(n_theta=11, n_phi=11)
         assert node.set_parameters([Parameter('clearance', value=80e-6)])[0].successful
         assert node.solver.parameters.clearance == 80e-6
