@@ -1,6 +1,7 @@
 """Solver benchmark: step times, real-time factor, iterations, memory, agreement.
 
     python -m bench.solver [--grids 50,100,200] [--cycles 1] [--reference-steps 20] [--tol-N 1e-3]
+                           [--warm-cycles 0]
 
 Runs the subject01 gait (70 steps per cycle, cup frame) for each algorithm and grid in a
 subprocess of its own (so that peak RSS is that configuration's), and prints one table:
@@ -8,6 +9,10 @@ algorithm, grid, steps, median and p95 step time, real-time factor (sample perio
 step time), Newton iterations, linear solves and LU factorisations per step, peak RSS, and
 agreement with the reference algorithm on the steps both ran (eccentricity, p_max, h_min,
 wear per cycle).
+With ``--warm-cycles W`` both algorithms are timed from the state after W untimed cycles of
+the default algorithm (the same state for both, so the agreement columns still compare
+like with like): the periodic state a long live run is in, where the contact has spread
+and steps cost more than in the first cycle (README, "Benchmarks").
 Times are wall-clock on a shared machine: compare ratios measured in one run.
 """
 
@@ -19,6 +24,7 @@ import os
 import resource
 import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -26,18 +32,34 @@ import numpy as np
 SAMPLES_PER_CYCLE = 70
 
 
-def worker(algorithm: str, n: int, steps: int, tol_N: float) -> dict:
-    """Run ``steps`` gait steps; returns timings and per-step answers."""
-    from solver import Parameters, Solver
+def worker(
+    algorithm: str, n: int, steps: int, tol_N: float, warm_cycles: int = 0, state: str = ''
+) -> dict:
+    """Run ``steps`` gait steps; returns timings and per-step answers.
+
+    With ``warm_cycles`` > 0 the timed steps start after that many gait cycles: the default
+    algorithm runs them first and saves its state to ``state`` (npz); the reference loads it.
+    """
+    from solver import Parameters, Solver, SolverState
     from solver.gait import cup_frame_inputs
+    from solver.reynolds import volume
 
     P = Parameters(n_theta=n, n_phi=n, algorithm=algorithm, tol_N=tol_N)
+    start = warm_cycles * SAMPLES_PER_CYCLE
     N, W, dt = cup_frame_inputs(
-        P, samples_per_cycle=SAMPLES_PER_CYCLE, cycles=-(-steps // SAMPLES_PER_CYCLE)
+        P, samples_per_cycle=SAMPLES_PER_CYCLE, cycles=-(-(start + steps) // SAMPLES_PER_CYCLE)
     )
     s = Solver(P)
+    if start and algorithm == 'coupled':
+        for k in range(start):
+            s.step(load=N[k], omega=W[k], dt=dt)
+        np.savez(state, **s.state.to_arrays())
+    elif start:
+        with np.load(state) as f:
+            s.restore(SolverState.from_arrays(dict(f)))
+    V0 = volume(s.grid, P.cup_radius, s.state.wear_depth)  # wear before the timed steps, m^3
     times, its, solves, facts, ecc, p_max, h_min, vol, rss = [], [], [], [], [], [], [], [], []
-    for k in range(steps):
+    for k in range(start, start + steps):
         t = time.perf_counter()
         r = s.step(load=N[k], omega=W[k], dt=dt)
         times.append(time.perf_counter() - t)
@@ -47,7 +69,7 @@ def worker(algorithm: str, n: int, steps: int, tol_N: float) -> dict:
         ecc.append(r.eccentricity.tolist())
         p_max.append(r.p_max)
         h_min.append(r.h_min)
-        vol.append(r.wear_volume)
+        vol.append(r.wear_volume - V0)
         if (k + 1) % SAMPLES_PER_CYCLE == 0:
             rss.append(_rss_mb())
     return {
@@ -76,7 +98,9 @@ def _rss_mb() -> float:
         return int(f.read().split()[1]) * resource.getpagesize() / 2**20
 
 
-def _run(algorithm: str, n: int, steps: int, tol_N: float) -> dict:
+def _run(
+    algorithm: str, n: int, steps: int, tol_N: float, warm_cycles: int = 0, state: str = ''
+) -> dict:
     cmd = [
         sys.executable,
         '-m',
@@ -86,6 +110,8 @@ def _run(algorithm: str, n: int, steps: int, tol_N: float) -> dict:
         str(n),
         str(steps),
         repr(tol_N),
+        str(warm_cycles),
+        state or '-',
     ]
     # one core: no BLAS or OpenMP threads (SuperLU itself is sequential)
     threads = {'OMP_NUM_THREADS': '1', 'OPENBLAS_NUM_THREADS': '1', 'MKL_NUM_THREADS': '1'}
@@ -162,23 +188,38 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument('--reference-grids', default='50,100', help='grids the reference runs on')
     p.add_argument('--tol-N', type=float, default=1e-3, help='load tolerance of both algorithms')
     p.add_argument(
-        '--worker', nargs=4, metavar=('ALG', 'N', 'STEPS', 'TOL_N'), help=argparse.SUPPRESS
+        '--warm-cycles',
+        type=int,
+        default=0,
+        help='untimed gait cycles of the default algorithm before both are timed',
+    )
+    p.add_argument(
+        '--worker',
+        nargs=6,
+        metavar=('ALG', 'N', 'STEPS', 'TOL_N', 'WARM', 'STATE'),
+        help=argparse.SUPPRESS,
     )
     args = p.parse_args(argv)
     if args.worker:
-        alg, n, steps, tol = args.worker
-        print(json.dumps(worker(alg, int(n), int(steps), float(tol))))
+        alg, n, steps, tol, warm, state = args.worker
+        print(json.dumps(worker(alg, int(n), int(steps), float(tol), int(warm), state)))
         return 0
     grids = [int(g) for g in args.grids.split(',')]
     ref_grids = [int(g) for g in args.reference_grids.split(',') if g]
     runs, refs = [], {}
+    tmp = tempfile.TemporaryDirectory()
     for n in grids:
-        runs.append(_run('coupled', n, args.cycles * SAMPLES_PER_CYCLE, args.tol_N))
+        state = os.path.join(tmp.name, f'state-{n}.npz')
+        warm = (args.warm_cycles, state)
+        runs.append(_run('coupled', n, args.cycles * SAMPLES_PER_CYCLE, args.tol_N, *warm))
         print(f'# coupled {n}x{n} done', file=sys.stderr, flush=True)
         if n in ref_grids:
-            refs[n] = _run('reference', n, args.reference_steps, args.tol_N)
+            refs[n] = _run('reference', n, args.reference_steps, args.tol_N, *warm)
             runs.append(refs[n])
             print(f'# reference {n}x{n} done', file=sys.stderr, flush=True)
+    tmp.cleanup()
+    if args.warm_cycles:
+        print(f'timed from the state after {args.warm_cycles} gait cycle(s)')
     print(table(runs, refs))
     e = exponent(runs, 'coupled')
     if e is not None:

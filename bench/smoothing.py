@@ -1,0 +1,118 @@
+"""Would point relaxation smooth the paper's Reynolds equation? Local mode analysis.
+
+    python -m bench.smoothing [--grid 100] [--steps 5,10,15,20,35,50] [--warm-cycles 0]
+
+Plays the subject01 gait (70 steps per cycle, tol_N = 1e-3) with the default algorithm and,
+at each listed step, freezes the 5-point stencil of the Reynolds Jacobian (36) at every
+pressurised film node and computes the local Fourier smoothing factor of lexicographic
+Gauss-Seidel and of damped Jacobi (omega = 0.8): the worst amplification of a
+high-frequency error mode (either wave number in [pi/2, pi]). A factor >= 1 means the
+relaxation does not damp the oscillatory error there, which a multigrid solver relies on.
+Also printed: the cell Peclet number of the central Couette terms, max over both directions of
+|J_+ - J_-| / |J_+ + J_-| (above 1 an off-diagonal takes the sign of the diagonal and the
+matrix is no M-matrix), and the share of rows that are not diagonally dominant. "Loaded"
+nodes carry more than a tenth of the step's peak pressure. With ``--warm-cycles W`` the steps
+are those of the cycle after W cycles (the periodic state). README, "Benchmarks".
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+
+def stencils(J: object, m1: int, m2: int) -> list[Array]:
+    """Centre, theta-, theta+, phi-, phi+ coefficients of each row, (m1, m2) each."""
+    import scipy.sparse as sp
+
+    A = sp.csr_matrix(J)
+    idx = np.arange(m1 * m2).reshape(m1, m2)
+    ii, jj = np.meshgrid(np.arange(m1), np.arange(m2), indexing='ij')
+    out = []
+    for di, dj in ((0, 0), (-1, 0), (1, 0), (0, -1), (0, 1)):
+        a = np.zeros((m1, m2))
+        ok = (ii + di >= 0) & (ii + di < m1) & (jj + dj >= 0) & (jj + dj < m2)
+        a[ok] = np.asarray(A[idx[ok], idx[(ii + di)[ok], (jj + dj)[ok]]]).ravel()
+        out.append(a)
+    return out
+
+
+def smoothing_factors(C: Array, tm: Array, tp: Array, pm: Array, pp: Array) -> tuple[Array, Array]:
+    """Local smoothing factors of lexicographic Gauss-Seidel and Jacobi (0.8) for frozen
+    stencils (1-D arrays of the five coefficients)."""
+    t = np.linspace(-np.pi, np.pi, 33)
+    T1, T2 = np.meshgrid(t, t, indexing='ij')
+    high = (np.abs(T1) >= np.pi / 2) | (np.abs(T2) >= np.pi / 2)
+    E1, E2 = np.exp(1j * T1[high])[None], np.exp(1j * T2[high])[None]
+    C, tm, tp, pm, pp = (v[:, None] for v in (C, tm, tp, pm, pp))
+    gs = np.abs(tp * E1 + pp * E2) / np.abs(C + tm / E1 + pm / E2)
+    symbol = 1.0 + (tm / E1 + tp * E1 + pm / E2 + pp * E2) / C
+    return gs.max(axis=1), np.abs(1.0 - 0.8 * symbol).max(axis=1)
+
+
+def analyse(n: int, steps: list[int], warm_cycles: int = 0) -> list[str]:
+    """One table row per step in ``steps``."""
+    from solver import Parameters, Solver
+    from solver.gait import cup_frame_inputs
+    from solver.newton import StepProblem
+
+    P = Parameters(n_theta=n, n_phi=n, tol_N=1e-3)
+    start = 70 * warm_cycles
+    N, W, dt = cup_frame_inputs(P, samples_per_cycle=70, cycles=-(-(start + max(steps) + 1) // 70))
+    s = Solver(P)
+    for k in range(start):
+        s.step(load=N[k], omega=W[k], dt=dt)
+    rows = []
+    q = lambda v: f'{np.median(v):.2g} / {np.percentile(v, 90):.2g} / {v.max():.2g}'
+    for j in range(max(steps) + 1):
+        k = start + j
+        before = s.state
+        r = s.step(load=N[k], omega=W[k], dt=dt)
+        if j not in steps:
+            continue
+        prob = StepProblem(
+            P, s.grid, before.wear_depth, before.rho_h, before.eccentricity, W[k], dt
+        )
+        st = prob.evaluate(r.pressure, r.eccentricity)
+        C, tm, tp, pm, pp = stencils(prob.jacobian(r.pressure, st), n - 2, n - 2)
+        x, pt = r.pressure[1:-1, 1:-1], st.p_t[1:-1, 1:-1]
+        pressurised = (x > 0) & st.film[1:-1, 1:-1]
+        loaded = pressurised & (pt > 0.1 * pt.max())
+        half = lambda a, b: np.abs(b - a) / np.maximum(np.abs(a + b), 1e-300)
+        peclet = np.maximum(half(tm, tp), half(pm, pp))
+        dominant = np.abs(C) >= np.abs(tm) + np.abs(tp) + np.abs(pm) + np.abs(pp)
+        gs, jac = smoothing_factors(*(v[loaded] for v in (C, tm, tp, pm, pp)))
+        rows.append(
+            f'| {j} | {int(pressurised.sum())} | {int(loaded.sum())} | {q(peclet[loaded])} '
+            f'| {np.mean(~dominant[loaded]):.2f} | {q(gs)} | {np.mean(gs >= 1):.2f} '
+            f'| {q(jac)} | {np.mean(jac >= 1):.2f} |'
+        )
+    return rows
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    ap.add_argument('--grid', type=int, default=100, help='nodes per direction')
+    ap.add_argument('--steps', default='5,10,15,20,35,50', help='gait steps (0-based)')
+    ap.add_argument('--warm-cycles', type=int, default=0, help='cycles before the analysed one')
+    a = ap.parse_args(argv)
+    print(
+        f'{a.grid} x {a.grid} nodes, subject01, 70 steps per cycle, tol_N = 1e-3, '
+        f'cycle {a.warm_cycles + 1}'
+    )
+    print(
+        '| step | pressurised film nodes | loaded | cell Peclet, loaded: median / p90 / max '
+        '| not diagonally dominant | Gauss-Seidel factor: median / p90 / max | share >= 1 '
+        '| Jacobi (0.8) factor | share >= 1 |'
+    )
+    print('|---|---|---|---|---|---|---|---|---|')
+    for row in analyse(a.grid, [int(k) for k in a.steps.split(',')], a.warm_cycles):
+        print(row)
+
+
+if __name__ == '__main__':
+    main()
