@@ -163,7 +163,6 @@ class MehlNode(Node):
         """The longest queue of samples waiting for the solver so far."""
         self._inbox: deque[Pending] = deque()
         self._wake = threading.Condition()
-        self._busy = False
         self._stopping = False
         self._step_lock = threading.Lock()
         """Held by a step; parameter changes wait for it."""
@@ -196,11 +195,6 @@ class MehlNode(Node):
     def backlog(self) -> int:
         """Paired samples waiting for the solver."""
         return len(self._inbox)
-
-    def idle(self) -> bool:
-        """True when no sample is queued or being solved."""
-        with self._wake:
-            return not self._inbox and not self._busy
 
     def close(self) -> None:
         """Stop the worker after the step in progress; samples still queued are logged."""
@@ -250,7 +244,6 @@ class MehlNode(Node):
                 if self._stopping:
                     return
                 item = self._inbox.popleft()
-                self._busy = True
             lag = time.monotonic() - item.arrived
             try:
                 with self._step_lock:
@@ -259,9 +252,6 @@ class MehlNode(Node):
                 ns = convert.stamp_ns(item.wrench.header.stamp)
                 self.get_logger().error(traceback.format_exc())
                 self._answer_error(ns, f'internal error: {type(exc).__name__}: {exc}', 0.0)
-            finally:
-                with self._wake:
-                    self._busy = False
 
     @staticmethod
     def _msg(kind: str) -> Any:

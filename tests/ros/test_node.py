@@ -216,6 +216,23 @@ def test_past_max_backlog_a_sample_is_answered_with_an_error(context, spinner) -
     assert node.failures == len(rejected) and node.steps == len(stamps) - len(rejected)
 
 
+def test_an_unexpected_error_is_answered_and_the_node_goes_on(setup, monkeypatch) -> None:
+    node, probe, spin = setup
+    step = node.solver.step
+
+    def broken(**kwargs: Any) -> Any:
+        monkeypatch.setattr(node.solver, 'step', step)  # fails once
+        raise RuntimeError('a bug in a step')
+
+    monkeypatch.setattr(node.solver, 'step', broken)
+    probe.send(1_000_000_000, LOAD, OMEGA)
+    probe.send(1_015_700_000, LOAD, OMEGA)
+    spin.until(lambda: len(probe.got['/mehl/state']) == 2)
+    first, second = probe.got['/mehl/state']
+    assert not first.converged and first.error == 'internal error: RuntimeError: a bug in a step'
+    assert second.converged and node.steps == 1 and node.failures == 1
+
+
 def test_close_stops_after_the_step_in_progress(context, spinner) -> None:
     node = MehlNode(context=context, parameter_overrides=list(SLOW))
     probe = Probe(context)
