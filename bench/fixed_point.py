@@ -22,24 +22,13 @@ import scipy.sparse.linalg as spla
 
 def compare(n: int, steps: list[int]) -> list[str]:
     """One table row per step in ``steps``."""
-    from solver import Parameters, Solver
-    from solver.gait import cup_frame_inputs
-    from solver.newton import StepProblem, relative_change
+    from bench.gait_steps import gait_steps
+    from solver.newton import relative_change
     from solver.reynolds import load_derivatives, residual_d_dn
 
-    P = Parameters(n_theta=n, n_phi=n, tol_N=1e-3)
-    N, W, dt = cup_frame_inputs(P, samples_per_cycle=70, cycles=-(-(max(steps) + 1) // 70))
-    s = Solver(P)
     rows = []
-    for k in range(max(steps) + 1):
-        before = s.state
-        r = s.step(load=N[k], omega=W[k], dt=dt)
-        if k not in steps:
-            continue
-        e = r.eccentricity
-        prob = StepProblem(
-            P, s.grid, before.wear_depth, before.rho_h, before.eccentricity, W[k], dt
-        )
+    for k, s, prob, r in gait_steps(n, steps):
+        e, dt = r.eccentricity, prob.dt
         p = r.pressure
         st = prob.evaluate(p, e)
         N38 = prob.load(st)

@@ -56,27 +56,11 @@ def smoothing_factors(C: Array, tm: Array, tp: Array, pm: Array, pp: Array) -> t
 
 def analyse(n: int, steps: list[int], warm_cycles: int = 0) -> list[str]:
     """One table row per step in ``steps``."""
-    from solver import Parameters, Solver
-    from solver.gait import cup_frame_inputs
-    from solver.newton import StepProblem
+    from bench.gait_steps import gait_steps
 
-    P = Parameters(n_theta=n, n_phi=n, tol_N=1e-3)
-    start = 70 * warm_cycles
-    N, W, dt = cup_frame_inputs(P, samples_per_cycle=70, cycles=-(-(start + max(steps) + 1) // 70))
-    s = Solver(P)
-    for k in range(start):
-        s.step(load=N[k], omega=W[k], dt=dt)
     rows = []
     q = lambda v: f'{np.median(v):.2g} / {np.percentile(v, 90):.2g} / {v.max():.2g}'
-    for j in range(max(steps) + 1):
-        k = start + j
-        before = s.state
-        r = s.step(load=N[k], omega=W[k], dt=dt)
-        if j not in steps:
-            continue
-        prob = StepProblem(
-            P, s.grid, before.wear_depth, before.rho_h, before.eccentricity, W[k], dt
-        )
+    for j, _, prob, r in gait_steps(n, steps, warm_cycles):
         st = prob.evaluate(r.pressure, r.eccentricity)
         C, tm, tp, pm, pp = stencils(prob.jacobian(r.pressure, st), n - 2, n - 2)
         x, pt = r.pressure[1:-1, 1:-1], st.p_t[1:-1, 1:-1]

@@ -177,20 +177,29 @@ SLOW = [Parameter('n_theta', value=41), Parameter('n_phi', value=41)]
 """Steps of 10-100 ms: slower than the 250 Hz streams below."""
 
 
-def test_a_solver_slower_than_the_stream_loses_no_sample(context, spinner) -> None:
-    # subscription queues of 8 samples; while a step runs, the stream sends several
-    node = MehlNode(context=context, parameter_overrides=[*SLOW, Parameter('qos_depth', value=8)])
+def _slow_node_fed_at_250_hz(
+    context: Any, spinner: Any, overrides: list[Parameter], count: int
+) -> tuple[MehlNode, Probe, list[Any]]:
+    """A 41 x 41 node fed ``count`` samples at 250 Hz; returns it with every answer."""
+    node = MehlNode(context=context, parameter_overrides=[*SLOW, *overrides])
     probe = Probe(context)
     spinner.add(node, probe.node)
     spinner.until(probe.connected)
-    stamps = [1_000_000_000 + k * 15_700_000 for k in range(40)]
+    stamps = [1_000_000_000 + k * 15_700_000 for k in range(count)]
     sender = _stream(probe, stamps, 0.004)
-    spinner.until(lambda: len(probe.got['/mehl/state']) == len(stamps), timeout=120)
+    spinner.until(lambda: len(probe.got['/mehl/state']) == count, timeout=120)
     sender.join()
-    states = probe.got['/mehl/state']
-    assert [convert.stamp_ns(m.header.stamp) for m in states] == stamps
+    return node, probe, probe.got['/mehl/state']
+
+
+def test_a_solver_slower_than_the_stream_loses_no_sample(context, spinner) -> None:
+    # subscription queues of 8 samples; while a step runs, the stream sends several
+    qos = [Parameter('qos_depth', value=8)]
+    node, probe, states = _slow_node_fed_at_250_hz(context, spinner, qos, 40)
+    stamps = [convert.stamp_ns(m.header.stamp) for m in states]
+    assert stamps == [1_000_000_000 + k * 15_700_000 for k in range(40)]
     assert all(s.converged for s in states)
-    assert [s.dt for s in states[1:]] == pytest.approx([0.0157] * (len(stamps) - 1))
+    assert [s.dt for s in states[1:]] == pytest.approx([0.0157] * 39)
     # the samples waited in the node, more of them than a subscription queue holds
     assert node.max_backlog_seen > 8
     values = [{v.key: v.value for v in d.status[0].values} for d in probe.got['/diagnostics']]
@@ -199,21 +208,14 @@ def test_a_solver_slower_than_the_stream_loses_no_sample(context, spinner) -> No
 
 
 def test_past_max_backlog_a_sample_is_answered_with_an_error(context, spinner) -> None:
-    node = MehlNode(context=context, parameter_overrides=[*SLOW, Parameter('max_backlog', value=2)])
-    probe = Probe(context)
-    spinner.add(node, probe.node)
-    spinner.until(probe.connected)
-    stamps = [1_000_000_000 + k * 15_700_000 for k in range(20)]
-    sender = _stream(probe, stamps, 0.004)
-    spinner.until(lambda: len(probe.got['/mehl/state']) == len(stamps), timeout=120)
-    sender.join()
-    states = probe.got['/mehl/state']
+    limit = [Parameter('max_backlog', value=2)]
+    node, _, states = _slow_node_fed_at_250_hz(context, spinner, limit, 20)
     answered = sorted(convert.stamp_ns(m.header.stamp) for m in states)
-    assert answered == stamps  # each sample answered once, solved or not
+    assert answered == [1_000_000_000 + k * 15_700_000 for k in range(20)]  # each once
     rejected = [s for s in states if 'max_backlog' in s.error]
     assert rejected and all(not s.converged and 'is not solved' in s.error for s in rejected)
     assert all(s.converged for s in states if s not in rejected)
-    assert node.failures == len(rejected) and node.steps == len(stamps) - len(rejected)
+    assert node.failures == len(rejected) and node.steps == 20 - len(rejected)
 
 
 def test_an_unexpected_error_is_answered_and_the_node_goes_on(setup, monkeypatch) -> None:

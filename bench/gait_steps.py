@@ -1,0 +1,45 @@
+"""The subject01 gait steps the study scripts look at, each with the problem it solved."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import TYPE_CHECKING, NamedTuple
+
+if TYPE_CHECKING:
+    from solver import Solver, StepResult
+    from solver.newton import StepProblem
+
+SAMPLES_PER_CYCLE = 70
+
+
+class GaitStep(NamedTuple):
+    """One converged gait step."""
+
+    index: int
+    """The step within the studied cycle (0-based)."""
+    solver: Solver
+    problem: StepProblem
+    """What the step solved: grid, wear, previous rho h, kinematics."""
+    result: StepResult
+
+
+def gait_steps(n: int, steps: list[int], warm_cycles: int = 0) -> Iterator[GaitStep]:
+    """Play the subject01 gait (70 steps per cycle, tol_N = 1e-3) on ``n x n`` nodes with the
+    default algorithm and yield the listed steps of the cycle after ``warm_cycles`` cycles."""
+    from solver import Parameters, Solver
+    from solver.gait import cup_frame_inputs
+    from solver.newton import StepProblem
+
+    P = Parameters(n_theta=n, n_phi=n, tol_N=1e-3)
+    start = SAMPLES_PER_CYCLE * warm_cycles
+    cycles = -(-(start + max(steps) + 1) // SAMPLES_PER_CYCLE)
+    N, W, dt = cup_frame_inputs(P, samples_per_cycle=SAMPLES_PER_CYCLE, cycles=cycles)
+    s = Solver(P)
+    for k in range(start + max(steps) + 1):
+        before = s.state
+        r = s.step(load=N[k], omega=W[k], dt=dt)
+        if k - start in steps:
+            prob = StepProblem(
+                P, s.grid, before.wear_depth, before.rho_h, before.eccentricity, W[k], dt
+            )
+            yield GaitStep(k - start, s, prob, r)
