@@ -47,10 +47,12 @@ NODE_DEFAULTS: dict[str, Any] = {
     'first_dt': 1.1 / 70,
     'cycle_period': 1.1,
     'max_backlog': 100_000,
+    'max_dt': 0.25,
 }
 """The node's own parameters: topics, QoS depth, pairing tolerance (s), dt of the first
-sample (s), the gait period used for the annual wear projection (s), and the most paired
-samples that may wait for the solver."""
+sample (s), the gait period used for the annual wear projection (s), the most paired
+samples that may wait for the solver, and the longest gap between samples (s) still taken
+as one time step (a longer one is a dropout: the step after it uses ``first_dt``)."""
 BEHIND_WARNING_S = 1.0
 """Lag (s) between a sample's arrival and its step above which the node warns (at most
 every :data:`WARNING_INTERVAL_S`)."""
@@ -149,6 +151,10 @@ class MehlNode(Node):
         except ParameterError as exc:
             msg = f'invalid node parameters: {exc}'
             raise HipMehlError(msg) from None
+        own = self._on_set_parameters([self.get_parameter(k) for k in NODE_DEFAULTS])
+        if not own.successful:
+            msg = f'invalid node parameters: {own.reason}'
+            raise HipMehlError(msg)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         depth = int(self.get_parameter('qos_depth').value)
         self._wrenches: dict[int, Any] = {}
@@ -267,12 +273,19 @@ class MehlNode(Node):
     def _on_set_parameters(self, params: list[Any]) -> SetParametersResult:
         changes = {p.name: p.value for p in params}
         for name, value in changes.items():
-            if name in ('sync_tolerance', 'first_dt') and not (
+            if name == 'sync_tolerance' and not (
                 isinstance(value, float) and value >= 0 and math.isfinite(value)
             ):
                 return SetParametersResult(
                     successful=False,
                     reason=f'{name} = {value!r}: must be a non-negative number of seconds',
+                )
+            if name in ('first_dt', 'max_dt') and not (
+                isinstance(value, float) and value > 0 and math.isfinite(value)
+            ):
+                return SetParametersResult(
+                    successful=False,
+                    reason=f'{name} = {value!r}: must be a positive number of seconds',
                 )
             if name == 'max_backlog' and not (isinstance(value, int) and value >= 1):
                 return SetParametersResult(
@@ -350,11 +363,10 @@ class MehlNode(Node):
         ns = convert.stamp_ns(wrench.header.stamp)
         P = self.solver.parameters
         start = time.perf_counter()
-        dt = (
-            float(self.get_parameter('first_dt').value)
-            if self._last_ns is None
-            else (ns - self._last_ns) / 1e9
-        )
+        first_dt = float(self.get_parameter('first_dt').value)
+        gap = math.nan if self._last_ns is None else (ns - self._last_ns) / 1e9
+        dropout = gap > float(self.get_parameter('max_dt').value)
+        dt = gap if self._last_ns is not None and not dropout else first_dt
         N_ref = omega = np.full(3, math.nan)
         try:
             sample = convert.sample_from_messages(wrench, twist)
@@ -369,6 +381,14 @@ class MehlNode(Node):
             return
         self._last_ns = ns
         self.steps += 1
+        note = 'converged'
+        if dropout:
+            note = (
+                f'converged; {gap:.3f} s since the previous sample is more than max_dt: a '
+                f'dropout, so this step took dt = first_dt = {first_dt:g} s and the wear of '
+                'the gap is not counted'
+            )
+            self.get_logger().warning(f'sample at {ns} ns: {note}')
         elapsed = time.perf_counter() - start
         annual = self._wear.update(
             ns / 1e9, result.wear_volume, float(self.get_parameter('cycle_period').value)
@@ -391,8 +411,8 @@ class MehlNode(Node):
             convert.diagnostics_message(
                 ns,
                 'hip_mehl: step',
-                0,
-                'converged',
+                1 if dropout else 0,
+                note,
                 {
                     'p_max_MPa': f'{result.p_max / 1e6:.4f}',
                     'h_min_nm': f'{result.h_min * 1e9:.2f}',

@@ -86,7 +86,7 @@ def replay(
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
 
-    from hip_mehl_ros.node import STATE_TOPIC, MehlNode
+    from hip_mehl_ros.node import NODE_DEFAULTS, STATE_TOPIC, MehlNode
     from hip_mehl_ros.player import Player
     from hip_mehl_ros.recorder import Recorder, recorded_topics
 
@@ -101,6 +101,9 @@ def replay(
         params['cycle_period'] = float(provenance['hip_mehl.period_s'])
     if 'first_dt' not in params and len(samples) > 1:
         params['first_dt'] = (samples[1].stamp_ns - samples[0].stamp_ns) / 1e9
+    if 'max_dt' not in params and 'first_dt' in params:
+        # a bag sampled more coarsely than the default max_dt is not a string of dropouts
+        params['max_dt'] = max(float(NODE_DEFAULTS['max_dt']), 4.0 * float(params['first_dt']))
     out = Path(out) if out is not None else default_out(bag)
     out.parent.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()

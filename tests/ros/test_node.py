@@ -252,6 +252,22 @@ def test_close_stops_after_the_step_in_progress(context, spinner) -> None:
     assert node.steps == steps
 
 
+def test_a_dropout_restarts_the_time_step_instead_of_taking_the_gap(setup) -> None:
+    node, probe, spin = setup
+    t0 = 1_000_000_000
+    # a 0.2 s gap is a (long) time step; a 15 s one is a telemetry dropout (max_dt 0.25 s)
+    for ns in (t0, t0 + 200_000_000, t0 + 15_200_000_000, t0 + 15_215_700_000):
+        probe.send(ns, LOAD, OMEGA)
+    spin.until(lambda: len(probe.got['/diagnostics']) == 4)
+    states = probe.got['/mehl/state']
+    assert all(s.converged for s in states)
+    first_dt = node.get_parameter('first_dt').value
+    assert [s.dt for s in states] == pytest.approx([first_dt, 0.2, first_dt, 0.0157])
+    status = [d.status[0] for d in probe.got['/diagnostics']]
+    assert [st.level for st in status] == [b'\x00', b'\x00', b'\x01', b'\x00']
+    assert 'dropout' in status[2].message and 'max_dt' in status[2].message
+
+
 def test_parameters_are_validated_with_a_reason(context) -> None:
     node = MehlNode(context=context, parameter_overrides=list(GRID))
     try:
@@ -265,6 +281,8 @@ def test_parameters_are_validated_with_a_reason(context) -> None:
         assert not r.successful and 'sync_tolerance' in r.reason
         r = node.set_parameters([Parameter('max_backlog', value=0)])[0]
         assert not r.successful and 'max_backlog = 0: must be a positive' in r.reason
+        r = node.set_parameters([Parameter('max_dt', value=0.0)])[0]
+        assert not r.successful and 'max_dt = 0.0: must be a positive number of seconds' in r.reason
         assert node.solver.parameters == Parameters(n_theta=11, n_phi=11)
         assert node.set_parameters([Parameter('clearance', value=80e-6)])[0].successful
         assert node.solver.parameters.clearance == 80e-6
@@ -278,3 +296,5 @@ def test_invalid_startup_parameters_fail_clearly(context) -> None:
 
     with pytest.raises(HipMehlError, match=r'invalid node parameters: Parameters.n_phi = 3'):
         MehlNode(context=context, parameter_overrides=[Parameter('n_phi', value=3)])
+    with pytest.raises(HipMehlError, match=r'invalid node parameters: max_dt = -1.0: must be'):
+        MehlNode(context=context, parameter_overrides=[*GRID, Parameter('max_dt', value=-1.0)])
