@@ -92,6 +92,13 @@ def build_parser() -> argparse.ArgumentParser:
     nd = sub.add_parser('node', help='run the node alone, for live data')
     nd.add_argument('--param', action='append', default=[], metavar='NAME=VALUE')
     nd.add_argument('--record', type=Path, default=None, help='also record inputs and outputs here')
+    nd.add_argument(
+        '--checkpoint',
+        type=Path,
+        default=None,
+        help='continue from this file if it exists; write it every checkpoint_every steps and on '
+        'stop',
+    )
 
     bg = sub.add_parser('bag', help='inspect a bag')
     bsub = bg.add_subparsers(dest='bag_command', required=True)
@@ -222,7 +229,10 @@ def _node(args: argparse.Namespace) -> int:
 
     interruptible()
     with ros_session() as (context, nodes):
-        overrides = [Parameter(k, value=v) for k, v in _params(args.param).items()]
+        params = _params(args.param)
+        if args.checkpoint is not None:
+            params['checkpoint'] = str(args.checkpoint)
+        overrides = [Parameter(k, value=v) for k, v in params.items()]
         node = MehlNode(context=context, parameter_overrides=overrides)
         nodes.append(node)
         if args.record:

@@ -25,6 +25,7 @@ import time
 import traceback
 from collections import deque
 from dataclasses import fields
+from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -32,11 +33,19 @@ from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from hip_mehl_ros import convert
+from hip_mehl_ros import checkpoint, convert
 from hip_mehl_ros.errors import HipMehlError
 from solver import ParameterError, Parameters, Solver, SolverError, hip_to_cup
 
-READ_ONLY = ('n_theta', 'n_phi', 'start', 'qos_depth', 'wrench_topic', 'twist_topic')
+READ_ONLY = (
+    'n_theta',
+    'n_phi',
+    'start',
+    'qos_depth',
+    'wrench_topic',
+    'twist_topic',
+    'checkpoint',
+)
 """Parameters fixed for the node's life (the grid and the subscriptions)."""
 SOLVER_FIELDS = tuple(f.name for f in fields(Parameters))
 NODE_DEFAULTS: dict[str, Any] = {
@@ -48,11 +57,14 @@ NODE_DEFAULTS: dict[str, Any] = {
     'cycle_period': 1.1,
     'max_backlog': 100_000,
     'max_dt': 0.25,
+    'checkpoint': '',
+    'checkpoint_every': 70,
 }
 """The node's own parameters: topics, QoS depth, pairing tolerance (s), dt of the first
 sample (s), the gait period used for the annual wear projection (s), the most paired
-samples that may wait for the solver, and the longest gap between samples (s) still taken
-as one time step (a longer one is a dropout: the step after it uses ``first_dt``)."""
+samples that may wait for the solver, the longest gap between samples (s) still taken
+as one time step (a longer one is a dropout: the step after it uses ``first_dt``), and the
+checkpoint file (empty: none) with the number of steps between its writes."""
 BEHIND_WARNING_S = 1.0
 """Lag (s) between a sample's arrival and its step above which the node warns (at most
 every :data:`WARNING_INTERVAL_S`)."""
@@ -102,8 +114,13 @@ class WearProjection:
     """Annual wear rate (44): the wear of the last full cycle x 1e6 cycles/year, mm^3/year;
     before one cycle has passed, the running rate scaled to one cycle."""
 
-    def __init__(self) -> None:
-        self._history: deque[tuple[float, float]] = deque()
+    def __init__(self, history: tuple[tuple[float, float], ...] = ()) -> None:
+        self._history: deque[tuple[float, float]] = deque(history)
+
+    @property
+    def history(self) -> tuple[tuple[float, float], ...]:
+        """(t s, wear volume m^3) kept for the projection, oldest first."""
+        return tuple(self._history)
 
     def update(self, t: float, volume: float, period: float) -> float:
         h = self._history
@@ -133,7 +150,9 @@ class MehlNode(Node):
     """rclpy node around :class:`solver.Solver`; steps run on a worker thread of its own.
 
     Call :meth:`close` (or :meth:`destroy_node`) to stop the worker; it finishes the step
-    in progress, and samples still queued are not solved (they are logged).
+    in progress, and samples still queued are not solved (they are logged). With the
+    ``checkpoint`` parameter the node continues from that file if it exists, and writes it
+    every ``checkpoint_every`` steps and when it stops.
     """
 
     def __init__(
@@ -174,6 +193,11 @@ class MehlNode(Node):
         """Held by a step; parameter changes wait for it."""
         self._warned_at = -math.inf
         self._worker = threading.Thread(target=self._work, name='hip_mehl-solver', daemon=True)
+        path = str(self.get_parameter('checkpoint').value)
+        self._checkpoint = Path(path) if path else None
+        self._saved_steps = 0
+        if self._checkpoint is not None and self._checkpoint.exists():
+            self._resume(checkpoint.load(self._checkpoint))
         self.create_subscription(
             self._msg('geometry_msgs/msg/WrenchStamped'),
             self.get_parameter('wrench_topic').value,
@@ -203,14 +227,18 @@ class MehlNode(Node):
         return len(self._inbox)
 
     def close(self) -> None:
-        """Stop the worker after the step in progress; samples still queued are logged."""
+        """Stop the worker after the step in progress and write the checkpoint, if any;
+        samples still queued are logged. Once; later calls do nothing."""
         with self._wake:
+            if self._stopping:
+                return
             self._stopping = True
             left = len(self._inbox)
             self._inbox.clear()
             self._wake.notify_all()
         if self._worker.is_alive() and self._worker is not threading.current_thread():
             self._worker.join()
+        self._save_checkpoint()
         if left:
             self.get_logger().warning(
                 f'stopped with {left} paired sample(s) not solved (a recording has them as '
@@ -220,6 +248,44 @@ class MehlNode(Node):
     def destroy_node(self) -> None:
         self.close()
         super().destroy_node()
+
+    # --- checkpoint ------------------------------------------------------------------
+
+    def _resume(self, cp: checkpoint.Checkpoint) -> None:
+        """Continue from a checkpoint written with the same solver parameters."""
+        mine = self.solver.parameters.to_dict()
+        theirs = cp.config.get('solver', {})
+        differ = [
+            f'{k} = {theirs.get(k)!r} (node: {v!r})' for k, v in mine.items() if theirs.get(k) != v
+        ]
+        if differ:
+            msg = (
+                f'{self._checkpoint}: written with other solver parameters: '
+                + ', '.join(differ)
+                + '; start with the same parameters or another checkpoint file'
+            )
+            raise HipMehlError(msg)
+        self.solver.restore(cp.state)
+        self._last_ns = cp.last_ns
+        self.steps = self._saved_steps = cp.steps
+        self._wear = WearProjection(cp.wear_history)
+        self.get_logger().info(
+            f'resumed from {self._checkpoint}: {cp.steps} steps, last sample at {cp.last_ns} ns'
+        )
+
+    def _save_checkpoint(self) -> None:
+        """Write the checkpoint (a failure is logged; the node goes on)."""
+        if self._checkpoint is None:
+            return
+        cp = checkpoint.Checkpoint(
+            self.solver.state, self._last_ns, self.steps, self._wear.history, self.config()
+        )
+        try:
+            checkpoint.save(self._checkpoint, cp)
+        except OSError as exc:
+            self.get_logger().error(f'{self._checkpoint}: checkpoint not written ({exc})')
+            return
+        self._saved_steps = self.steps
 
     def _enqueue(self, wrench: Any, twist: Any) -> None:
         limit = int(self.get_parameter('max_backlog').value)
@@ -287,10 +353,12 @@ class MehlNode(Node):
                     successful=False,
                     reason=f'{name} = {value!r}: must be a positive number of seconds',
                 )
-            if name == 'max_backlog' and not (isinstance(value, int) and value >= 1):
+            if name in ('max_backlog', 'checkpoint_every') and not (
+                isinstance(value, int) and value >= 1
+            ):
                 return SetParametersResult(
                     successful=False,
-                    reason=f'max_backlog = {value!r}: must be a positive number of samples',
+                    reason=f'{name} = {value!r}: must be a positive number of samples',
                 )
             if name == 'cycle_period' and not (
                 isinstance(value, float) and value > 0 and math.isfinite(value)
@@ -381,6 +449,8 @@ class MehlNode(Node):
             return
         self._last_ns = ns
         self.steps += 1
+        if self.steps - self._saved_steps >= int(self.get_parameter('checkpoint_every').value):
+            self._save_checkpoint()
         note = 'converged'
         if dropout:
             note = (

@@ -268,6 +268,59 @@ def test_a_dropout_restarts_the_time_step_instead_of_taking_the_gap(setup) -> No
     assert 'dropout' in status[2].message and 'max_dt' in status[2].message
 
 
+def _answers(context: Any, spinner: Any, node: MehlNode, stamps: list[int]) -> list[Any]:
+    probe = Probe(context)
+    spinner.add(node, probe.node)
+    spinner.until(probe.connected)
+    for ns in stamps:
+        probe.send(ns, LOAD, OMEGA)
+    spinner.until(lambda: len(probe.got['/mehl/state']) == len(stamps))
+    spinner.executor.remove_node(probe.node)
+    probe.node.destroy_node()
+    return probe.got['/mehl/state']
+
+
+def test_a_restarted_node_resumes_from_its_checkpoint(context, spinner, tmp_path) -> None:
+    stamps = [1_000_000_000 + k * 15_700_000 for k in range(5)]
+    straight = MehlNode(context=context, parameter_overrides=list(GRID), name='straight')
+    reference = _answers(context, spinner, straight, stamps)
+    spinner.executor.remove_node(straight)
+    straight.destroy_node()
+    spinner.nodes.remove(straight)
+    cp = [Parameter('checkpoint', value=str(tmp_path / 'live.npz'))]
+    first = MehlNode(context=context, parameter_overrides=[*GRID, *cp])
+    _answers(context, spinner, first, stamps[:3])
+    state = first.solver.state.to_arrays()
+    spinner.executor.remove_node(first)
+    first.destroy_node()  # the checkpoint is written when the node stops
+    spinner.nodes.remove(first)
+    second = MehlNode(context=context, parameter_overrides=[*GRID, *cp])
+    resumed = second.solver.state.to_arrays()
+    assert all(np.array_equal(state[k], resumed[k]) for k in state)
+    assert second.steps == 3
+    rest = _answers(context, spinner, second, stamps[3:])
+    # the same answers, to the bit, as the node that never stopped
+    assert [s.dt for s in rest] == [s.dt for s in reference[3:]]
+    for a, b in zip(rest, reference[3:], strict=True):
+        assert (a.eccentricity.x, a.eccentricity.y, a.eccentricity.z, a.p_max) == (
+            b.eccentricity.x,
+            b.eccentricity.y,
+            b.eccentricity.z,
+            b.p_max,
+        )
+
+
+def test_a_checkpoint_of_other_parameters_is_refused(context, tmp_path) -> None:
+    from hip_mehl_ros.errors import HipMehlError
+
+    cp = [Parameter('checkpoint', value=str(tmp_path / 'live.npz'))]
+    node = MehlNode(context=context, parameter_overrides=[*GRID, *cp])
+    node.destroy_node()  # writes the checkpoint
+    other = [Parameter('n_theta', value=13), Parameter('n_phi', value=11), *cp]
+    with pytest.raises(HipMehlError, match=r'written with other solver parameters: n_theta = 11'):
+        MehlNode(context=context, parameter_overrides=other)
+
+
 def test_parameters_are_validated_with_a_reason(context) -> None:
     node = MehlNode(context=context, parameter_overrides=list(GRID))
     try:
@@ -281,6 +334,10 @@ def test_parameters_are_validated_with_a_reason(context) -> None:
         assert not r.successful and 'sync_tolerance' in r.reason
         r = node.set_parameters([Parameter('max_backlog', value=0)])[0]
         assert not r.successful and 'max_backlog = 0: must be a positive' in r.reason
+        r = node.set_parameters([Parameter('checkpoint_every', value=0)])[0]
+        assert not r.successful and 'checkpoint_every = 0: must be a positive' in r.reason
+        r = node.set_parameters([Parameter('checkpoint', value='/tmp/x.npz')])[0]
+        assert not r.successful and 'read-only' in r.reason
         r = node.set_parameters([Parameter('max_dt', value=0.0)])[0]
         assert not r.successful and 'max_dt = 0.0: must be a positive number of seconds' in r.reason
         assert node.solver.parameters == Parameters(n_theta=11, n_phi=11)
