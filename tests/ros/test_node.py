@@ -310,6 +310,21 @@ def test_a_restarted_node_resumes_from_its_checkpoint(context, spinner, tmp_path
         )
 
 
+def test_the_checkpoint_is_written_every_checkpoint_every_steps(context, spinner, tmp_path) -> None:
+    from hip_mehl_ros import checkpoint
+
+    path = tmp_path / 'live.npz'
+    cp = [Parameter('checkpoint', value=str(path)), Parameter('checkpoint_every', value=2)]
+    node = MehlNode(context=context, parameter_overrides=[*GRID, *cp])
+    stamps = [1_000_000_000 + k * 15_700_000 for k in range(3)]
+    _answers(context, spinner, node, stamps)
+    # written after step 2, not yet after step 3: what a crash now would leave
+    saved = checkpoint.load(path)
+    assert saved.steps == 2 and saved.last_ns == stamps[1]
+    node.close()
+    assert checkpoint.load(path).steps == 3
+
+
 def test_a_checkpoint_of_other_parameters_is_refused(context, tmp_path) -> None:
     from hip_mehl_ros.errors import HipMehlError
 
