@@ -8,6 +8,7 @@ rad/s), one pair per solver step with equal header stamps.
 from __future__ import annotations
 
 import json
+import shutil
 import struct
 from collections.abc import Iterator
 from pathlib import Path
@@ -15,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from hip_mehl_ros.checkpoint import INITIAL_STATE
 from hip_mehl_ros.convert import Sample, bag_input_messages, sample_from_messages, stamp_ns
 from hip_mehl_ros.errors import HipMehlError
 from hip_mehl_ros.typestore import typestore
@@ -248,6 +250,9 @@ def repair(path: str | Path, out: str | Path | None = None) -> tuple[Path, int]:
                     pass  # the file ends in the middle of the chunk being written
     finally:
         writer.close()
+    initial = path / INITIAL_STATE
+    if initial.exists():
+        shutil.copyfile(initial, out / INITIAL_STATE)
     return out, count
 
 

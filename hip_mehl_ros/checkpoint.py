@@ -4,6 +4,8 @@ A checkpoint is one ``.npz`` file: the solver state (:meth:`solver.SolverState.t
 the stamp of the last solved sample, the step count, the wear history of the annual-rate
 projection and the node's configuration as JSON. It is written to a temporary file beside
 the target and renamed over it, so a crash while writing leaves the previous checkpoint.
+A recording of a node that resumed from a checkpoint keeps that checkpoint beside its
+``.mcap`` as :data:`INITIAL_STATE`.
 """
 
 from __future__ import annotations
@@ -21,6 +23,10 @@ from solver import ParameterError, SolverState
 
 _META = '__checkpoint__'
 """The array holding the JSON of everything that is not the solver state."""
+INITIAL_STATE = 'initial_state.npz'
+"""The checkpoint a recording starts from, kept in the recording's directory (rosbag2
+readers read only the files ``metadata.yaml`` lists): ``replay`` starts from it, so a
+recording of a resumed run still reproduces from its directory alone."""
 
 
 class Checkpoint(NamedTuple):
@@ -72,3 +78,14 @@ def load(path: Path) -> Checkpoint:
     ) as exc:
         msg = f'{path}: not a hip-mehl checkpoint ({type(exc).__name__}: {exc})'
         raise HipMehlError(msg) from None
+
+
+def keep_initial_state(recording: Path, cp: Checkpoint, recorder: Any = None) -> None:
+    """Keep ``cp`` in the directory of a recording that starts from it (after the recorder
+    has made the directory), and say so in the recording's metadata."""
+    save(Path(recording) / INITIAL_STATE, cp)
+    if recorder is not None:
+        recorder.set_custom_data(
+            'hip_mehl.initial_state',
+            f'{INITIAL_STATE}: resumed after {cp.steps} steps, last sample at {cp.last_ns} ns',
+        )

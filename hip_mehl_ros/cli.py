@@ -224,6 +224,7 @@ def _node(args: argparse.Namespace) -> int:
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
 
+    from hip_mehl_ros.checkpoint import keep_initial_state
     from hip_mehl_ros.node import MehlNode
     from hip_mehl_ros.recorder import Recorder, recorded_topics
 
@@ -238,11 +239,12 @@ def _node(args: argparse.Namespace) -> int:
         if args.record:
             topics = recorded_topics(int(node.get_parameter('qos_depth').value))
             config = json.dumps(node.config(), sort_keys=True)
-            nodes.append(
-                Recorder(
-                    args.record, topics, context=context, custom_data={'hip_mehl.config': config}
-                )
+            recorder = Recorder(
+                args.record, topics, context=context, custom_data={'hip_mehl.config': config}
             )
+            nodes.append(recorder)
+            if node.resumed is not None:
+                keep_initial_state(args.record, node.resumed, recorder)
         executor = SingleThreadedExecutor(context=context)
         for n in nodes:
             executor.add_node(n)

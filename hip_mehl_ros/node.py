@@ -196,6 +196,8 @@ class MehlNode(Node):
         path = str(self.get_parameter('checkpoint').value)
         self._checkpoint = Path(path) if path else None
         self._saved_steps = 0
+        self.resumed: checkpoint.Checkpoint | None = None
+        """The checkpoint this node started from, if any."""
         if self._checkpoint is not None and self._checkpoint.exists():
             self._resume(checkpoint.load(self._checkpoint))
         self.create_subscription(
@@ -269,6 +271,7 @@ class MehlNode(Node):
         self._last_ns = cp.last_ns
         self.steps = self._saved_steps = cp.steps
         self._wear = WearProjection(cp.wear_history)
+        self.resumed = cp
         self.get_logger().info(
             f'resumed from {self._checkpoint}: {cp.steps} steps, last sample at {cp.last_ns} ns'
         )

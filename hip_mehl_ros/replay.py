@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import json
+import shutil
 import sys
+import tempfile
 import time
 from dataclasses import dataclass
 from datetime import datetime, timezone
@@ -13,6 +15,7 @@ from typing import Any, TextIO
 import numpy as np
 
 from hip_mehl_ros import bags
+from hip_mehl_ros.checkpoint import INITIAL_STATE, keep_initial_state
 from hip_mehl_ros.convert import stamp_ns
 from hip_mehl_ros.errors import HipMehlError
 from hip_mehl_ros.session import check_interrupt, ros_session
@@ -107,7 +110,12 @@ def replay(
     out = Path(out) if out is not None else default_out(bag)
     out.parent.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    with ros_session() as (context, nodes):
+    scratch = tempfile.TemporaryDirectory()
+    if (bag / INITIAL_STATE).exists() and 'checkpoint' not in params:
+        # the recording started from a checkpoint: so does its replay (a copy: the node
+        # writes its checkpoint when it stops)
+        params['checkpoint'] = shutil.copy(bag / INITIAL_STATE, scratch.name)
+    with scratch, ros_session() as (context, nodes):
         overrides_ = [Parameter(k, value=v) for k, v in params.items()]
         node = MehlNode(context=context, parameter_overrides=overrides_)
         nodes.append(node)
@@ -117,6 +125,9 @@ def replay(
         custom['hip_mehl.input_bag'] = str(bag)
         recorder = Recorder(out, topics, context=context, custom_data=custom)
         nodes.append(recorder)
+        if node.resumed is not None:
+            keep_initial_state(out, node.resumed, recorder)
+        steps_before, wear_before = node.steps, _wear_volume(node)
         player = Player(samples, context=context, window=window, depth=depth)
         nodes.append(player)
         executor = SingleThreadedExecutor(context=context)
@@ -143,9 +154,9 @@ def replay(
             bags.TWIST_TOPIC: len(samples),
             STATE_TOPIC: len(samples),
             '/diagnostics': len(samples),
-            '/mehl/eccentricity': node.steps,
-            '/mehl/pressure': node.steps,
-            '/mehl/wear': node.steps,
+            '/mehl/eccentricity': node.steps - steps_before,
+            '/mehl/pressure': node.steps - steps_before,
+            '/mehl/wear': node.steps - steps_before,
         }
         _wait(
             executor,
@@ -153,7 +164,8 @@ def replay(
             DRAIN_TIMEOUT,
             'the recorder to receive every message',
         )
-        summary = _summary(out, player.answers, node, samples, time.perf_counter() - start)
+        wall = time.perf_counter() - start
+        summary = _summary(out, player.answers, node, samples, wall, wear_before)
         fields = {k: (str(v) if isinstance(v, Path) else v) for k, v in summary.__dict__.items()}
         recorder.set_custom_data('hip_mehl.summary', json.dumps(fields))
         return summary
@@ -180,9 +192,22 @@ def _progress(stream: TextIO, player: Any, start: float) -> None:
     stream.flush()
 
 
+def _wear_volume(node: Any) -> float:
+    """The node's accumulated wear volume, m^3."""
+    s = node.solver
+    return wear_volume(s.grid, s.parameters.cup_radius, s.state.wear_depth)
+
+
 def _summary(
-    out: Path, answers: list[Any], node: Any, samples: list[Any], wall: float
+    out: Path,
+    answers: list[Any],
+    node: Any,
+    samples: list[Any],
+    wall: float,
+    wear_before: float = 0.0,
 ) -> ReplaySummary:
+    """The summary of a replay; ``wear_before`` is the wear volume it started from (m^3,
+    non-zero when it resumed from a checkpoint)."""
     ok = [m for m in answers if m.converged]
     t = np.array([stamp_ns(m.header.stamp) / 1e9 for m in ok])
     p = np.array([m.p_max for m in ok])
@@ -194,8 +219,7 @@ def _summary(
         node.get_parameter('first_dt').value
     )
     cycles = span / period
-    solver = node.solver
-    volume = wear_volume(solver.grid, solver.parameters.cup_radius, solver.state.wear_depth)
+    volume = _wear_volume(node) - wear_before
     per_cycle = volume / cycles if cycles > 0 else float('nan')
     return ReplaySummary(
         out=out,

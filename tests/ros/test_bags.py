@@ -120,6 +120,7 @@ def test_repair_recovers_a_killed_recording(
     shutil.copytree(tmp_path / 'rec', tmp_path / 'killed')
     writer.close()
     killed = tmp_path / 'killed'
+    (killed / 'initial_state.npz').write_bytes(b'the checkpoint a resumed node started from')
     assert not (killed / 'metadata.yaml').exists()
     with pytest.raises(HipMehlError, match='not a rosbag2 directory'):
         bags.info(killed)
@@ -137,3 +138,6 @@ def test_repair_recovers_a_killed_recording(
             for c, _, raw in reader.messages()
         ]
     assert values == [float(k) for k in range(count)]
+    assert (repaired / 'initial_state.npz').read_bytes() == (
+        killed / 'initial_state.npz'
+    ).read_bytes()

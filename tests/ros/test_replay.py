@@ -161,3 +161,43 @@ def test_export_to_npz(results, tmp_path: Path) -> None:
         p_t = d['pressure'] + d['contact_pressure']
         assert np.allclose(p_t.max(axis=(1, 2)), d['p_max'])
         assert np.all(np.diff(d['wear_volume']) >= 0) and d['converged'].all()
+
+
+def _part(cycle_bag_dir: Path, part: slice) -> Path:
+    cycle = make_cycle('opensim-subject01', samples_per_cycle=70)
+    piece = cycle.__class__(
+        **{
+            **cycle.__dict__,
+            'time': cycle.time[part],
+            'load': cycle.load[part],
+            'omega': cycle.omega[part],
+            'angles': cycle.angles[part],
+        }
+    )
+    return bags.write_input_bag(piece, cycle_bag_dir)
+
+
+def test_a_recording_that_starts_from_a_checkpoint_replays_from_it(results, tmp_path: Path) -> None:
+    from hip_mehl_ros.checkpoint import INITIAL_STATE
+
+    grid = {'n_theta': 15, 'n_phi': 15}
+    cp = tmp_path / 'live.npz'
+    # the first 6 samples of the short bag through a node that checkpoints, ...
+    head = _part(tmp_path / 'head', slice(0, 6))
+    replay(
+        head, out=tmp_path / 'head-run', progress=None, overrides={**grid, 'checkpoint': str(cp)}
+    )
+    assert not (tmp_path / 'head-run' / INITIAL_STATE).exists()
+    # ... the last 6 in a recording that carries the checkpoint it started from
+    tail = _part(tmp_path / 'tail', slice(6, 12))
+    (tail / INITIAL_STATE).write_bytes(cp.read_bytes())
+    out = tmp_path / 'tail-run'
+    summary = replay(tail, out=out, progress=None, overrides=grid)
+    # the same answers, to the bit, as the replay of all 12 samples in one go
+    straight = [m.eccentricity for _, m in _messages(results[0], '/mehl/state')][6:]
+    resumed = [m.eccentricity for _, m in _messages(out, '/mehl/state')]
+    assert [(v.x, v.y, v.z) for v in resumed] == [(v.x, v.y, v.z) for v in straight]
+    assert summary.steps == 6
+    # and its results keep that initial state, so they reproduce from their directory
+    assert (out / INITIAL_STATE).read_bytes() == (tail / INITIAL_STATE).read_bytes()
+    assert 'resumed after 6 steps' in bags.custom_data(out)['hip_mehl.initial_state']
