@@ -437,7 +437,7 @@ class MehlNode(Node):
         first_dt = float(self.get_parameter('first_dt').value)
         gap = math.nan if self._last_ns is None else (ns - self._last_ns) / 1e9
         dropout = gap > float(self.get_parameter('max_dt').value)
-        dt = gap if self._last_ns is not None and not dropout else first_dt
+        dt = first_dt if self._last_ns is None or dropout else gap
         N_ref = omega = np.full(3, math.nan)
         try:
             sample = convert.sample_from_messages(wrench, twist)
@@ -452,8 +452,6 @@ class MehlNode(Node):
             return
         self._last_ns = ns
         self.steps += 1
-        if self.steps - self._saved_steps >= int(self.get_parameter('checkpoint_every').value):
-            self._save_checkpoint()
         note = 'converged'
         if dropout:
             note = (
@@ -504,6 +502,10 @@ class MehlNode(Node):
                 f'queued, {elapsed:.3f} s per step): samples are queued, none is dropped up '
                 'to max_backlog'
             )
+        # last: the checkpoint then holds this step's wear history, and its write is not
+        # counted in the step time
+        if self.steps - self._saved_steps >= int(self.get_parameter('checkpoint_every').value):
+            self._save_checkpoint()
 
     def _answer_error(
         self,
