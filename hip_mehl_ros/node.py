@@ -24,6 +24,7 @@ import threading
 import time
 import traceback
 from collections import deque
+from collections.abc import Callable
 from dataclasses import fields
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -65,6 +66,25 @@ sample (s), the gait period used for the annual wear projection (s), the most pa
 samples that may wait for the solver, the longest gap between samples (s) still taken
 as one time step (a longer one is a dropout: the step after it uses ``first_dt``), and the
 checkpoint file (empty: none) with the number of steps between its writes."""
+
+
+def _seconds(value: Any) -> bool:
+    return isinstance(value, float) and math.isfinite(value) and value >= 0
+
+
+def _count(value: Any) -> bool:
+    return isinstance(value, int) and value >= 1
+
+
+NODE_CHECKS: dict[str, tuple[Callable[[Any], bool], str]] = {
+    'sync_tolerance': (_seconds, 'a non-negative number of seconds'),
+    'first_dt': (lambda v: _seconds(v) and v > 0, 'a positive number of seconds'),
+    'max_dt': (lambda v: _seconds(v) and v > 0, 'a positive number of seconds'),
+    'cycle_period': (lambda v: _seconds(v) and v > 0, 'a positive number of seconds'),
+    'max_backlog': (_count, 'a positive number of samples'),
+    'checkpoint_every': (_count, 'a positive number of samples'),
+}
+"""What each checked node parameter must be: (test, description for the reason)."""
 BEHIND_WARNING_S = 1.0
 """Lag (s) between a sample's arrival and its step above which the node warns (at most
 every :data:`WARNING_INTERVAL_S`)."""
@@ -342,33 +362,10 @@ class MehlNode(Node):
     def _on_set_parameters(self, params: list[Any]) -> SetParametersResult:
         changes = {p.name: p.value for p in params}
         for name, value in changes.items():
-            if name == 'sync_tolerance' and not (
-                isinstance(value, float) and value >= 0 and math.isfinite(value)
-            ):
+            rule = NODE_CHECKS.get(name)
+            if rule is not None and not rule[0](value):
                 return SetParametersResult(
-                    successful=False,
-                    reason=f'{name} = {value!r}: must be a non-negative number of seconds',
-                )
-            if name in ('first_dt', 'max_dt') and not (
-                isinstance(value, float) and value > 0 and math.isfinite(value)
-            ):
-                return SetParametersResult(
-                    successful=False,
-                    reason=f'{name} = {value!r}: must be a positive number of seconds',
-                )
-            if name in ('max_backlog', 'checkpoint_every') and not (
-                isinstance(value, int) and value >= 1
-            ):
-                return SetParametersResult(
-                    successful=False,
-                    reason=f'{name} = {value!r}: must be a positive number of samples',
-                )
-            if name == 'cycle_period' and not (
-                isinstance(value, float) and value > 0 and math.isfinite(value)
-            ):
-                return SetParametersResult(
-                    successful=False,
-                    reason=f'cycle_period = {value!r}: must be a positive number of seconds',
+                    successful=False, reason=f'{name} = {value!r}: must be {rule[1]}'
                 )
         if any(k in SOLVER_FIELDS for k in changes):
             try:
