@@ -84,6 +84,11 @@ class Parameters:
     """Newton iterations allowed for one pressure solve (-)."""
     max_load_iterations: int = 50
     """Eccentricity (outer) iterations allowed per step (-)."""
+    substeps: int = 1
+    """Backward-Euler steps per sample (-): :meth:`solver.Solver.step` splits its ``dt`` into
+    this many equal steps, with the load (or eccentricity) and omega interpolated linearly
+    from the previous sample's. The wear converges slowly in the time step (README, "Wear
+    and the time step"); 1 is one step per sample, as in the paper."""
     algorithm: str = 'coupled'
     """``'coupled'`` or ``'reference'`` (the paper's nested Newton)."""
     start: str = 'separated'
@@ -120,6 +125,7 @@ class Parameters:
             'eps_jacobian',
             'max_pressure_iterations',
             'max_load_iterations',
+            'substeps',
         )
         for name in positive:
             if getattr(self, name) <= 0:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -29,7 +29,7 @@ class SolverState:
     """What the solver carries from one step to the next (all SI)."""
 
     steps: int
-    """Converged steps so far."""
+    """Converged backward-Euler steps so far (each substep counts)."""
     eccentricity: Array
     """(3,) dimensionless eccentricity n of the last step."""
     eccentricity_rate: Array
@@ -47,6 +47,11 @@ class SolverState:
     the grid's 5-point pattern (``Grid.rows``, ``Grid.cols``); empty when there is none.
     The next step's first update reuses its factorisation, so a restored state resumes
     bit-identically."""
+    last_load: Array = field(default_factory=lambda: np.zeros(0))
+    """(3,) the last sample's load, N, cup frame; empty before the first step and after a
+    forward step. Substeps (``Parameters.substeps``) interpolate from it."""
+    last_omega: Array = field(default_factory=lambda: np.zeros(0))
+    """(3,) the last sample's angular velocity, rad/s; empty before the first step."""
 
     def to_arrays(self) -> dict[str, Array]:
         """Plain arrays, for checkpoints (``np.savez``) and messages."""
@@ -59,14 +64,18 @@ class SolverState:
             'rho_h': self.rho_h.copy(),
             'wear_depth': self.wear_depth.copy(),
             'jacobian': self.jacobian.copy(),
+            'last_load': self.last_load.copy(),
+            'last_omega': self.last_omega.copy(),
         }
 
     @classmethod
     def from_arrays(cls, arrays: Mapping[str, ArrayLike]) -> SolverState:
         """Inverse of :meth:`to_arrays`.
 
-        ``pressure_rate`` and ``jacobian`` may be missing (a checkpoint of an earlier
-        version): they only speed up the next step (zero rate, no factorisation to reuse).
+        ``pressure_rate``, ``jacobian``, ``last_load`` and ``last_omega`` may be missing (a
+        checkpoint of an earlier version): the first two only speed up the next step (zero
+        rate, no factorisation to reuse); without the last two, substeps of the next step
+        hold its own load and omega.
         """
         try:
             pressure = np.array(arrays['pressure'], dtype=float)
@@ -82,6 +91,8 @@ class SolverState:
                 rho_h=np.array(arrays['rho_h'], dtype=float),
                 wear_depth=np.array(arrays['wear_depth'], dtype=float),
                 jacobian=np.array(arrays.get('jacobian', ()), dtype=float).ravel(),
+                last_load=_inputs(arrays, 'last_load'),
+                last_omega=_inputs(arrays, 'last_omega'),
             )
         except KeyError as exc:
             msg = f'solver state is missing the array {exc.args[0]!r}'
@@ -244,13 +255,55 @@ class Solver:
         if (load is None) == (eccentricity is None):
             msg = 'give exactly one of load= (inverse problem) and eccentricity= (forward)'
             raise ParameterError(msg)
+        N = None if load is None else _vector('load', load)
+        n = None if eccentricity is None else _vector('eccentricity', eccentricity)
+        k = self.parameters.substeps
+        if k == 1:
+            return self._advance(w, float(dt), N, n)
+        s0, factor0 = self._state, self._factor
+        # the sample interval in k backward-Euler steps, inputs linear in time from the
+        # last sample's (held where there is none)
+        w0 = s0.last_omega if s0.last_omega.size else w
+        N0 = s0.last_load if (N is not None and s0.last_load.size) else N
+        n0 = s0.eccentricity
+        results: list[StepResult] = []
+        try:
+            for i in range(1, k + 1):
+                a = i / k
+                last = i == k
+                results.append(
+                    self._advance(
+                        w if last else w0 + a * (w - w0),
+                        float(dt) / k,
+                        None if N is None or N0 is None else (N if last else N0 + a * (N - N0)),
+                        None if n is None else (n if last else n0 + a * (n - n0)),
+                    )
+                )
+        except Exception:  # a failed substep: the state as before the sample
+            self._state, self._factor = s0, factor0
+            raise
+        r = results[-1]
+        return replace(
+            r,
+            wear_volume_increment=r.wear_volume
+            - volume(self.grid, self.parameters.cup_radius, s0.wear_depth),
+            iterations=sum(x.iterations for x in results),
+            linear_solves=sum(x.linear_solves for x in results),
+            factorizations=sum(x.factorizations for x in results),
+            pressure_residuals=tuple(v for x in results for v in x.pressure_residuals),
+            load_residuals=tuple(v for x in results for v in x.load_residuals),
+        )
+
+    def _advance(
+        self, w: Array, dt: float, N_ref: Array | None, n_target: Array | None
+    ) -> StepResult:
+        """One backward-Euler step of ``dt`` s to the load ``N_ref`` (inverse problem) or
+        the eccentricity ``n_target`` (forward), with the angular velocity ``w``."""
         P, g, s = self.parameters, self.grid, self._state
-        if P.start == 'dry' and s.steps == 0 and load is not None:
-            s = self.initial_state(load)
-        prob = StepProblem(P, g, s.wear_depth, s.rho_h, s.eccentricity, w, float(dt))
-        N_ref: Array | None = None
-        if load is not None:
-            N_ref = _vector('load', load)
+        if P.start == 'dry' and s.steps == 0 and N_ref is not None:
+            s = self.initial_state(N_ref)
+        prob = StepProblem(P, g, s.wear_depth, s.rho_h, s.eccentricity, w, dt)
+        if N_ref is not None:
             # trial eccentricity n^(0) of eq. (43): extrapolated from the last step's rate.
             # Starting at n^(0) = n^(k-1) would sit on the cusp that the Cross law puts into
             # F(n) where the sliding speed vanishes (omega = 0, e_dot = 0).
@@ -263,8 +316,8 @@ class Solver:
             else:
                 sol = solve_reference(prob, N_ref, trials, s.pressure)
         else:
-            n = _vector('eccentricity', eccentricity)
-            sol = solve_pressure(prob, n, s.pressure, History())
+            assert n_target is not None
+            sol = solve_pressure(prob, n_target, s.pressure, History())
         st = sol.state
         u_w = s.wear_depth + wear_rate(P, st.h, st.p_t, st.v_sl) * dt
         R = P.cup_radius
@@ -281,6 +334,8 @@ class Solver:
             rho_h=st.coeffs.u_t,
             wear_depth=u_w,
             jacobian=jacobian,
+            last_load=np.zeros(0) if N_ref is None else N_ref.copy(),
+            last_omega=w.copy(),
         )
         h = sol.history
         return StepResult(
@@ -300,6 +355,15 @@ class Solver:
             pressure_residuals=tuple(h.pressure),
             load_residuals=tuple(h.load),
         )
+
+
+def _inputs(arrays: Mapping[str, ArrayLike], name: str) -> Array:
+    """A state's last input vector: (3,) or empty."""
+    v = np.array(arrays.get(name, ()), dtype=float).ravel()
+    if v.size not in (0, 3):
+        msg = f'solver state {name!r} has {v.size} values, not 3 (or none)'
+        raise ParameterError(msg)
+    return v
 
 
 def _vector(name: str, value: ArrayLike | None) -> Array:

@@ -45,6 +45,8 @@ def test_k_d_follows_eq_19() -> None:
         ('start', 'sideways', r"start = 'sideways': must be one of"),
         ('boundary_layer', 200e-6, r'boundary_layer .* smaller than clearance'),
         ('mu_0', float('inf'), r'mu_0 = inf: must be finite'),
+        ('substeps', 0, r'substeps = 0: must be positive'),
+        ('substeps', 2.0, r'substeps = 2.0: must be an integer'),
     ],
 )
 def test_invalid_values_name_the_field(field: str, value: object, match: str) -> None:

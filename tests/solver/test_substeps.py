@@ -1,0 +1,99 @@
+"""Substeps (``Parameters.substeps``): one sample interval in several backward-Euler steps."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bench.time_step import differences, run
+from solver import ConvergenceError, ParameterError, Parameters, Solver, SolverState
+from solver.gait import cup_frame_inputs
+
+
+def test_substeps_are_backward_euler_steps_with_inputs_linear_in_time() -> None:
+    P = Parameters(n_theta=15, n_phi=15)
+    N, W, dt = cup_frame_inputs(P)
+    sub = Solver(P.replace(substeps=3))
+    plain = Solver(P)
+    for k in range(6):
+        got = sub.step(load=N[k], omega=W[k], dt=dt)
+        wear_before = plain.state.wear_depth
+        N0, W0 = (N[k - 1], W[k - 1]) if k else (N[k], W[k])  # held before the first sample
+        for i, a in ((1, 1 / 3), (2, 2 / 3), (3, 1.0)):
+            last = i == 3
+            expected = plain.step(
+                load=N[k] if last else N0 + a * (N[k] - N0),
+                omega=W[k] if last else W0 + a * (W[k] - W0),
+                dt=dt / 3,
+            )
+    assert np.array_equal(got.eccentricity, expected.eccentricity)
+    assert np.array_equal(got.total_pressure, expected.total_pressure)
+    assert got.wear_volume == expected.wear_volume
+    # the sample's answer counts the work and the wear of all three
+    assert got.wear_volume_increment == pytest.approx(
+        expected.wear_volume - _volume(plain, wear_before), rel=1e-12
+    )
+    assert sub.state.steps == plain.state.steps == 18
+    assert np.array_equal(sub.state.last_load, N[5])
+    assert np.array_equal(sub.state.last_omega, W[5])
+
+
+def _volume(s: Solver, wear: np.ndarray) -> float:
+    from solver.reynolds import volume
+
+    return volume(s.grid, s.parameters.cup_radius, wear)
+
+
+def test_substeps_of_coarse_samples_come_close_to_finer_sampling() -> None:
+    # the second cycle on 21 x 21 nodes: 70 samples with 2 substeps each against 140
+    # samples; what is left is the linear interpolation of the inputs
+    fine = run(21, 140, warm_cycles=1)
+    plain = run(21, 70, warm_cycles=1)
+    sub = run(21, 70, warm_cycles=1, substeps=2)
+    assert differences(sub, fine)[0] < 0.5 * differences(plain, fine)[0]
+
+
+def test_a_failed_substep_leaves_the_state_as_before_the_sample(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    P = Parameters(n_theta=15, n_phi=15, substeps=4)
+    N, W, dt = cup_frame_inputs(P)
+    s = Solver(P)
+    for k in range(8):
+        s.step(load=N[k], omega=W[k], dt=dt)
+    before = s.state.to_arrays()
+    advance, calls = s._advance, []
+
+    def third_fails(*args: object) -> object:
+        calls.append(args)
+        if len(calls) == 3:  # after two substeps that moved the state on
+            msg = 'substep 3 did not converge'
+            raise ConvergenceError(msg)
+        return advance(*args)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(s, '_advance', third_fails)
+    with pytest.raises(ConvergenceError, match='substep 3'):
+        s.step(load=N[8], omega=W[8], dt=dt)
+    after = s.state.to_arrays()
+    assert before.keys() == after.keys()
+    assert all(np.array_equal(before[k], after[k]) for k in before)
+    monkeypatch.undo()
+    again = Solver(P)
+    again.restore(SolverState.from_arrays(before))
+    assert np.array_equal(
+        s.step(load=N[8], omega=W[8], dt=dt).eccentricity,
+        again.step(load=N[8], omega=W[8], dt=dt).eccentricity,
+    )
+
+
+def test_the_last_inputs_survive_a_round_trip_and_may_be_missing() -> None:
+    P = Parameters(n_theta=9, n_phi=9, substeps=2)
+    s = Solver(P)
+    s.step(load=[0.0, 800.0, 0.0], omega=[0.0, 0.0, 1.0], dt=0.01)
+    arrays = s.state.to_arrays()
+    back = SolverState.from_arrays(arrays)
+    assert np.array_equal(back.last_load, [0.0, 800.0, 0.0])
+    older = {k: v for k, v in arrays.items() if k not in ('last_load', 'last_omega')}
+    assert SolverState.from_arrays(older).last_load.size == 0
+    with pytest.raises(ParameterError, match=r"'last_omega' has 2 values, not 3"):
+        SolverState.from_arrays({**arrays, 'last_omega': np.zeros(2)})
