@@ -151,7 +151,12 @@ def table(runs: list[Run]) -> list[str]:
         else:
             other = plain.get(r.samples_per_cycle * r.substeps)
         label, dn, dp = '-', '-', '-'
-        if other is not None:
+        common = other is not None and (
+            max(r.samples_per_cycle, other.samples_per_cycle)
+            % min(r.samples_per_cycle, other.samples_per_cycle)
+            == 0
+        )
+        if other is not None and common:  # else no common sample times
             mean, big, p = differences(r, other)
             label, dn, dp = str(other.samples_per_cycle), f'{mean:.1e} / {big:.1e}', f'{p:.1e}'
         rows.append(
@@ -170,7 +175,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument(
         '--samples',
         default='35,70,140,280',
-        help='samples per cycle, each a multiple of the one before',
+        help='samples per cycle (compared where one is a multiple of the next)',
     )
     ap.add_argument(
         '--substeps',

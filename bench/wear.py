@@ -1,14 +1,14 @@
-"""Wear studies of the README: subject01 cycles per grid, time step, tolerance and cycle.
+"""Wear studies of the README: subject01 cycles per grid, tolerance and cycle.
 
     python -m bench.wear grids [--grids 21,41,61,81,101]
-    python -m bench.wear steps [--grid 41] [--steps-per-cycle 35,70,140,280,560]
     python -m bench.wear tolerance [--grid 21] [--tols 1e-2,1e-3,1e-4]
     python -m bench.wear cycles [--grid 41] [--cycles 10] [--start separated|dry]
 
 Each run plays one subject01 cycle (separated start, Table 1 parameters; ``cycles`` plays
 that many in a row and reports each) and reports the annual wear rate of eq. (44) from the
 wear volume of the cycle, the fraction of steps with no node in contact, and the linear
-solves. ``tolerance`` runs both algorithms.
+solves. ``tolerance`` runs both algorithms. The time step has a study of its own,
+:mod:`bench.time_step`.
 """
 
 from __future__ import annotations
@@ -82,9 +82,6 @@ def main(argv: list[str] | None = None) -> int:
     sub = p.add_subparsers(dest='study', required=True)
     g = sub.add_parser('grids')
     g.add_argument('--grids', default='21,41,61,81,101')
-    t = sub.add_parser('steps')
-    t.add_argument('--grid', type=int, default=41)
-    t.add_argument('--steps-per-cycle', default='35,70,140,280,560')
     o = sub.add_parser('tolerance')
     o.add_argument('--grid', type=int, default=21)
     o.add_argument('--tols', default='1e-2,1e-3,1e-4')
@@ -102,11 +99,6 @@ def main(argv: list[str] | None = None) -> int:
                 f'| {w.linear_solves} |',
                 flush=True,
             )
-    elif args.study == 'steps':
-        print('| steps per cycle | mm^3/year | full-film fraction |\n|---|---|---|')
-        for k in _ints(args.steps_per_cycle):
-            w = cycle_wear(args.grid, k)
-            print(f'| {k} | {w.annual_rate:.3f} | {w.full_film_fraction:.2f} |', flush=True)
     elif args.study == 'cycles':
         print(f'{args.grid} x {args.grid} nodes, {args.start} start, 70 steps per cycle')
         print('| cycle | mm^3/year | full-film fraction | mean h_min nm | updates/step | LU/step |')
