@@ -36,8 +36,10 @@ def test_short_gait_run_converges_and_balances_the_load() -> None:
     assert 0.1 < annual_wear_rate(r.wear_volume) < 100.0
 
 
-def test_state_round_trip_is_bit_identical(tmp_path) -> None:
-    P = Parameters(n_theta=15, n_phi=15)
+@pytest.mark.parametrize('substeps', [1, 2])
+def test_state_round_trip_is_bit_identical(tmp_path, substeps: int) -> None:
+    # with substeps the resumed run interpolates from the checkpoint's last sample
+    P = Parameters(n_theta=15, n_phi=15, substeps=substeps)
     N, W, dt = cup_frame_inputs(P)
     straight = Solver(P)
     for k in range(10):
