@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bench.smoothing import smoothing_factors
+from bench.smoothing import line_factors, smoothing_factors
 
 
 def test_laplacian_gives_the_textbook_smoothing_factors() -> None:
@@ -22,3 +22,23 @@ def test_central_convection_past_cell_peclet_two_is_not_smoothed() -> None:
         # d/dx diffusion 1 and central convection: theta- 1 + Pe, theta+ 1 - Pe
         gs, _ = smoothing_factors(-4 * one, (1 + peclet) * one, (1 - peclet) * one, one, one)
         assert (gs[0] < 1) == smoothed, peclet
+
+
+def test_line_gauss_seidel_on_the_laplacian_gives_the_textbook_factor() -> None:
+    one = np.ones(1)
+    along_phi, along_theta, alternating = line_factors(-4 * one, one, one, one, one)
+    # lexicographic line Gauss-Seidel for the 5-point Laplacian: 1/sqrt(5) (Trottenberg et al.)
+    assert along_phi[0] == pytest.approx(5**-0.5, abs=5e-3)
+    assert along_theta[0] == pytest.approx(5**-0.5, abs=5e-3)
+    assert alternating[0] < along_phi[0] ** 2 + 1e-12
+
+
+def test_lines_along_a_strong_central_convection_smooth_where_points_do_not() -> None:
+    one = np.ones(1)
+    # central convection along theta at cell Peclet 4: point Gauss-Seidel fails (above);
+    # lines along theta take the convection into the implicit part
+    tm, tp = 5.0 * one, -3.0 * one
+    gs, _ = smoothing_factors(-4 * one, tm, tp, one, one)
+    _, along_theta, _ = line_factors(-4 * one, tm, tp, one, one)
+    assert gs[0] >= 1
+    assert along_theta[0] < 1
