@@ -227,14 +227,20 @@ class Solver:
         load: ArrayLike | None = None,
         eccentricity: ArrayLike | None = None,
     ) -> StepResult:
-        """Solve one time step.
+        """Solve one time step (one sample).
+
+        With ``Parameters.substeps`` = k > 1 the interval is solved as k backward-Euler
+        steps of ``dt / k``, the inputs interpolated linearly from the previous sample's
+        (held at this sample's before the first); the result is the last one's, with the
+        iterations, solves, factorisations and residual histories of all k and the wear
+        increment of the whole interval.
 
         Parameters
         ----------
         omega : (3,) array
             Angular velocity of the head, cup frame, rad/s.
         dt : float
-            Time since the previous step, s (> 0).
+            Time since the previous sample, s (> 0).
         load : (3,) array, optional
             Inverse problem: the load on the cup, cup frame, N.
         eccentricity : (3,) array, optional
