@@ -46,6 +46,11 @@ class ReplaySummary:
     """mm^3/year from the wear of the last full cycle (the last /mehl/wear projection). Over
     several cycles from the separated start this is the one to read: the first cycles are a
     squeeze-film transient (README, "Wear over many cycles")."""
+    sample_period: float
+    """Median spacing of the input samples, s."""
+    substeps: int
+    """Backward-Euler steps per sample (``Parameters.substeps``): the wear depends on the
+    step (README, "Wear and the time step")."""
     wall_time: float
 
     def text(self) -> str:
@@ -61,6 +66,8 @@ class ReplaySummary:
                 f'({self.wear_per_cycle * 1e9:.4e} mm^3/cycle)',
                 f'annual wear rate:   {self.annual_rate:.3f} mm^3/year over the replay, '
                 f'{self.last_cycle_rate:.3f} in its last cycle',
+                f'time step:          {self.sample_period * 1e3:.2f} ms per sample, '
+                f'{self.substeps} backward-Euler step(s) each (the wear depends on it)',
                 f'wall time:          {self.wall_time:.1f} s '
                 f'({self.wall_time / max(self.steps, 1):.3f} s/step)',
             ]
@@ -234,5 +241,11 @@ def _summary(
         wear_per_cycle=per_cycle,
         annual_rate=annual_wear_rate(per_cycle),
         last_cycle_rate=float(node.annual_rate),
+        sample_period=(
+            float(np.median(np.diff([x.stamp_ns for x in samples]))) / 1e9
+            if len(samples) > 1
+            else float(node.get_parameter('first_dt').value)
+        ),
+        substeps=int(node.solver.parameters.substeps),
         wall_time=wall,
     )

@@ -34,9 +34,24 @@ def short_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def results(short_bag: Path, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, object]:
     out = tmp_path_factory.mktemp('results') / 'run'
     summary = replay(
-        short_bag, out=out, overrides={'n_theta': 15, 'n_phi': 15}, progress=None, window=3
+        short_bag,
+        out=out,
+        overrides={'n_theta': 15, 'n_phi': 15, 'substeps': 2},
+        progress=None,
+        window=3,
     )
     return out, summary
+
+
+def test_the_summary_and_the_config_name_the_time_step(short_bag: Path, results) -> None:
+    out, summary = results
+    stamps = [s.stamp_ns for s in bags.read_samples(short_bag)]
+    assert summary.sample_period == pytest.approx((stamps[1] - stamps[0]) / 1e9)
+    assert summary.substeps == 2
+    assert '2 backward-Euler step(s) each' in summary.text()
+    # a replay of the results bag with its recorded parameters steps the same way
+    config = json.loads(bags.custom_data(out)['hip_mehl.config'])
+    assert config['solver']['substeps'] == 2
 
 
 def test_one_answer_per_input_sample_with_its_stamp(short_bag: Path, results) -> None:
@@ -102,11 +117,7 @@ def test_replaying_the_results_reproduces_them(results, tmp_path: Path) -> None:
         out,
         out=tmp_path / 'again',
         progress=None,
-        overrides={
-            'n_theta': config['solver']['n_theta'],
-            'n_phi': config['solver']['n_phi'],
-            'first_dt': config['node']['first_dt'],
-        },
+        overrides={**config['solver'], 'first_dt': config['node']['first_dt']},
     )
     a = [m.eccentricity for _, m in _messages(out, '/mehl/state')]
     b = [m.eccentricity for _, m in _messages(tmp_path / 'again', '/mehl/state')]
@@ -180,7 +191,7 @@ def _part(cycle_bag_dir: Path, part: slice) -> Path:
 def test_a_recording_that_starts_from_a_checkpoint_replays_from_it(results, tmp_path: Path) -> None:
     from hip_mehl_ros.checkpoint import INITIAL_STATE
 
-    grid = {'n_theta': 15, 'n_phi': 15}
+    grid = {'n_theta': 15, 'n_phi': 15, 'substeps': 2}  # as the results fixture
     cp = tmp_path / 'live.npz'
     # the first 6 samples of the short bag through a node that checkpoints, ...
     head = _part(tmp_path / 'head', slice(0, 6))
