@@ -1,0 +1,136 @@
+"""Do the smoothers of ``bench.smoothing`` smooth the real Jacobian, boundaries and all?
+
+    python -m bench.line_relaxation [--grid 100] [--steps 10,15,20,35] [--warm-cycles 0]
+
+The local mode analysis of :mod:`bench.smoothing` freezes each stencil and ignores the
+boundaries, the variable coefficients and the cavitation and contact zones. Here the
+relaxations run on the Reynolds Jacobian (36) itself, restricted to the pressurised film
+nodes of a converged gait step (the cavitated and contact nodes held, as a projected smoother
+holds them): from a random error e (uniform in [-1, 1]) of ``J e = 0``, a few sweeps of
+lexicographic Gauss-Seidel, of line Gauss-Seidel (lines of constant theta solved along phi,
+and lines of constant phi) and of alternating line Gauss-Seidel (one sweep of each). The
+residual of a random error is mostly high-frequency, so how fast ``|J e|`` falls in the
+first sweeps is the smoothing; printed is its mean factor per sweep over four sweeps (an
+alternating sweep counts as two), and the share of the free nodes whose residual has grown
+after them. README, "Benchmarks".
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+Index = NDArray[np.int64]
+
+SWEEPS = 4
+"""Sweeps per smoother (an alternating sweep counts as two)."""
+
+
+def line_splitting(A: sp.csr_matrix, line: Index) -> sp.csc_matrix:
+    """The part of ``A`` a line Gauss-Seidel sweep solves with: the couplings within each
+    line and to earlier lines (``line[k]`` is the line of unknown k, lines swept in
+    increasing order, unknowns numbered line by line)."""
+    C = A.tocoo()
+    keep = line[C.col] <= line[C.row]
+    return sp.csc_matrix((C.data[keep], (C.row[keep], C.col[keep])), shape=A.shape)
+
+
+class Sweeps:
+    """One matrix's relaxations, each ``e -> e - M^-1 A e`` with its splitting M."""
+
+    def __init__(self, A: sp.csr_matrix, i: Index, j: Index) -> None:
+        self.A = A.tocsr()
+        n = A.shape[0]
+        self.point = spla.splu(sp.tril(A, format='csc'), permc_spec='NATURAL')
+        # lines of constant theta (unknowns already numbered along them, row-major)
+        self.phi_lines = spla.splu(line_splitting(self.A, i), permc_spec='NATURAL')
+        # lines of constant phi: renumber column-major so that each line is contiguous
+        self.order = np.lexsort((i, j))
+        back = np.empty(n, dtype=np.int64)
+        back[self.order] = np.arange(n)
+        self.back = back
+        At = self.A[self.order][:, self.order]
+        self.theta_lines = spla.splu(line_splitting(At, j[self.order]), permc_spec='NATURAL')
+
+    def apply(self, kind: str, e: Array) -> Array:
+        """One sweep of ``kind`` ('point', 'phi', 'theta', 'alternating') on the error e."""
+        if kind == 'point':
+            return e - self.point.solve(self.A @ e)
+        if kind == 'phi':
+            return e - self.phi_lines.solve(self.A @ e)
+        if kind == 'theta':
+            r = (self.A @ e)[self.order]
+            return e - self.theta_lines.solve(r)[self.back]
+        return self.apply('theta', self.apply('phi', e))
+
+
+KINDS = ('point', 'phi', 'theta', 'alternating')
+
+
+def residual_factors(
+    A: sp.csr_matrix, i: Index, j: Index, seed: int = 0
+) -> dict[str, tuple[float, float]]:
+    """Per smoother: the mean factor per sweep of ``|A e|`` over :data:`SWEEPS` sweeps from
+    a random error, and the share of unknowns whose residual grew."""
+    sweeps = Sweeps(A, i, j)
+    e0 = np.random.default_rng(seed).uniform(-1.0, 1.0, A.shape[0])
+    r0 = sweeps.A @ e0
+    out = {}
+    for kind in KINDS:
+        e = e0
+        count = SWEEPS if kind != 'alternating' else SWEEPS // 2
+        for _ in range(count):
+            e = sweeps.apply(kind, e)
+        r = sweeps.A @ e
+        per_sweep = (np.linalg.norm(r) / np.linalg.norm(r0)) ** (
+            1.0 / (count * (2 if kind == 'alternating' else 1))
+        )
+        out[kind] = (float(per_sweep), float(np.mean(np.abs(r) > np.abs(r0))))
+    return out
+
+
+def analyse(n: int, steps: list[int], warm_cycles: int = 0) -> list[str]:
+    """One table row per step."""
+    from bench.gait_steps import gait_steps
+
+    rows = []
+    m = n - 2
+    I, Jj = np.meshgrid(np.arange(m), np.arange(m), indexing='ij')
+    for k, _, prob, r in gait_steps(n, steps, warm_cycles):
+        st = prob.evaluate(r.pressure, r.eccentricity)
+        x = r.pressure[1:-1, 1:-1].ravel()
+        free = np.flatnonzero((x > 0) & st.film[1:-1, 1:-1].ravel())
+        A = sp.csr_matrix(prob.jacobian(r.pressure, st))[free][:, free]
+        f = residual_factors(A, I.ravel()[free], Jj.ravel()[free])
+        cells = ' | '.join(f'{f[kind][0]:.2f} ({f[kind][1]:.2f})' for kind in KINDS)
+        rows.append(f'| {k} | {free.size} | {cells} |')
+    return rows
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    ap.add_argument('--grid', type=int, default=100, help='nodes per direction')
+    ap.add_argument('--steps', default='10,15,20,35', help='gait steps (0-based)')
+    ap.add_argument('--warm-cycles', type=int, default=0, help='cycles before the analysed one')
+    a = ap.parse_args(argv)
+    print(
+        f'{a.grid} x {a.grid} nodes, subject01, 70 steps per cycle, tol_N = 1e-3, '
+        f'cycle {a.warm_cycles + 1}; residual factor per sweep (share of nodes whose '
+        f'residual grew)'
+    )
+    print(
+        '| step | free nodes | Gauss-Seidel | line GS along phi | line GS along theta '
+        '| alternating line GS |'
+    )
+    print('|---|---|---|---|---|---|')
+    for row in analyse(a.grid, [int(k) for k in a.steps.split(',')], a.warm_cycles):
+        print(row)
+
+
+if __name__ == '__main__':
+    main()
