@@ -15,7 +15,7 @@ SAMPLES_PER_CYCLE = 70
 class GaitStep(NamedTuple):
     """One converged gait step."""
 
-    index: int
+    step: int
     """The step within the studied cycle (0-based)."""
     solver: Solver
     problem: StepProblem

@@ -41,7 +41,7 @@ def line_splitting(A: sp.csr_matrix, line: Index) -> sp.csc_matrix:
 
 
 class Sweeps:
-    """One matrix's relaxations, each ``e -> e - M^-1 A e`` with its splitting M."""
+    """One matrix's relaxations, each with its splitting M (factorised once)."""
 
     def __init__(self, A: sp.csr_matrix, i: Index, j: Index) -> None:
         self.A = A.tocsr()
@@ -57,16 +57,21 @@ class Sweeps:
         At = self.A[self.order][:, self.order]
         self.theta_lines = spla.splu(line_splitting(At, j[self.order]), permc_spec='NATURAL')
 
-    def apply(self, kind: str, e: Array) -> Array:
-        """One sweep of ``kind`` ('point', 'phi', 'theta', 'alternating') on the error e."""
+    def relax(self, kind: str, x: Array, b: Array) -> Array:
+        """One sweep of ``kind`` ('point', 'phi', 'theta', 'alternating') for ``A x = b``:
+        ``x + M^-1 (b - A x)``."""
+        if kind == 'alternating':
+            return self.relax('theta', self.relax('phi', x, b), b)
+        r = b - self.A @ x
         if kind == 'point':
-            return e - self.point.solve(self.A @ e)
+            return x + self.point.solve(r)
         if kind == 'phi':
-            return e - self.phi_lines.solve(self.A @ e)
-        if kind == 'theta':
-            r = (self.A @ e)[self.order]
-            return e - self.theta_lines.solve(r)[self.back]
-        return self.apply('theta', self.apply('phi', e))
+            return x + self.phi_lines.solve(r)
+        return x + self.theta_lines.solve(r[self.order])[self.back]
+
+    def apply(self, kind: str, e: Array) -> Array:
+        """One sweep on the error e of ``A e = 0``."""
+        return self.relax(kind, e, np.zeros_like(e))
 
 
 KINDS = ('point', 'phi', 'theta', 'alternating')

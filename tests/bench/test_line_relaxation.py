@@ -2,27 +2,12 @@
 
 from __future__ import annotations
 
-import numpy as np
-import scipy.sparse as sp
-
 from bench.line_relaxation import residual_factors
-
-
-def _grid_operator(
-    m: int, east: float, west: float
-) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]:
-    """5-point operator on an m x m block, row-major: centre -4, theta neighbours ``west``
-    (i-1) and ``east`` (i+1), phi neighbours 1."""
-    T = sp.diags([west * np.ones(m - 1), np.zeros(m), east * np.ones(m - 1)], [-1, 0, 1])
-    S = sp.diags([np.ones(m - 1), np.zeros(m), np.ones(m - 1)], [-1, 0, 1])
-    I = sp.identity(m)
-    A = sp.kron(T, I) + sp.kron(I, S) - 4.0 * sp.identity(m * m)
-    i, j = np.meshgrid(np.arange(m), np.arange(m), indexing='ij')
-    return sp.csr_matrix(A), i.ravel(), j.ravel()
+from tests.bench.model_operators import grid_operator
 
 
 def test_on_the_laplacian_every_smoother_damps_and_lines_damp_more() -> None:
-    A, i, j = _grid_operator(31, 1.0, 1.0)
+    A, i, j = grid_operator(31, 1.0, 1.0)
     f = residual_factors(A, i, j)
     assert all(f[k][0] < 1.0 for k in f)
     assert f['phi'][0] < f['point'][0] and f['theta'][0] < f['point'][0]
@@ -33,7 +18,7 @@ def test_strong_central_convection_is_smoothed_only_by_lines_along_it() -> None:
     # convection along theta at cell Peclet 4 everywhere (in the loaded zone of the gait it
     # reaches that at some nodes, bench.smoothing), swept with and against it
     for east, west in ((-3.0, 5.0), (5.0, -3.0)):
-        A, i, j = _grid_operator(31, east, west)
+        A, i, j = grid_operator(31, east, west)
         f = residual_factors(A, i, j)
         assert f['theta'][0] < 0.5, (east, west)
         assert f['point'][0] > 1.0 and f['phi'][0] > 1.0

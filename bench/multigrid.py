@@ -1,0 +1,156 @@
+"""Does geometric multigrid with line relaxation solve the gait's Reynolds Jacobian?
+
+    python -m bench.multigrid [--grid 100] [--steps 10,15,20,35] [--warm-cycles 0]
+
+The linear core of a multigrid solver for the paper's discretisation, on the Jacobian (36)
+of converged gait steps: the pressurised film nodes are free, the cavitated and contact
+nodes are held (their rows and columns replaced by the identity, as a projected smoother
+holds them). Coarse grids are the same hemisphere with about half the nodes per direction
+(the 100-node grid's 99 intervals do not halve, so the coarse nodes are not a subset of the
+fine ones), bilinear interpolation P between them that leaves the held nodes alone,
+Galerkin coarse operators ``P^T A P``, down to at most 12 x 12 nodes, solved directly
+there. Printed per step and smoother (lexicographic Gauss-Seidel, line Gauss-Seidel along
+phi, alternating line Gauss-Seidel): the mean residual reduction per V(1,1) cycle over
+cycles 6-10 from a random error of ``A e = 0``. README, "Benchmarks".
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from numpy.typing import NDArray
+
+from bench.line_relaxation import Sweeps
+
+Array = NDArray[np.float64]
+
+COARSEST = 12
+"""Nodes per direction (rim included) at which the V-cycle solves directly."""
+CYCLES = 10
+
+
+def interpolation(n_fine: int, n_coarse: int) -> sp.csr_matrix:
+    """Linear interpolation from the interior nodes of an ``n_coarse`` grid on [0, pi] to
+    those of an ``n_fine`` grid (rims at zero), (n_fine - 2, n_coarse - 2)."""
+    xf = np.linspace(0.0, np.pi, n_fine)[1:-1]
+    hc = np.pi / (n_coarse - 1)
+    k = np.minimum((xf / hc).astype(int), n_coarse - 2)  # coarse interval of each fine node
+    w = xf / hc - k
+    rows, cols, vals = [], [], []
+    for left, weight in ((k, 1.0 - w), (k + 1, w)):
+        inner = (left >= 1) & (left <= n_coarse - 2)  # rim nodes carry zero
+        rows.append(np.flatnonzero(inner))
+        cols.append(left[inner] - 1)
+        vals.append(weight[inner])
+    shape = (n_fine - 2, n_coarse - 2)
+    return sp.csr_matrix(
+        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=shape
+    )
+
+
+class Level:
+    """One grid of the hierarchy: its operator, smoother and interpolation from below."""
+
+    def __init__(self, A: sp.csr_matrix, n: int) -> None:
+        m = n - 2
+        i, j = np.meshgrid(np.arange(m), np.arange(m), indexing='ij')
+        self.A, self.n = A, n
+        self.sweeps = Sweeps(A, i.ravel(), j.ravel())
+        self.P: sp.csr_matrix | None = None
+        self.direct: spla.SuperLU | None = None
+
+
+def hierarchy(A: sp.csr_matrix, n: int, free: NDArray[np.bool_] | None = None) -> list[Level]:
+    """Galerkin hierarchy from the fine operator A on ``n x n`` nodes; interpolation leaves
+    the fine grid's held unknowns (not ``free``) alone."""
+    levels = [Level(A, n)]
+    while levels[-1].n > COARSEST:
+        fine = levels[-1]
+        nc = (fine.n + 1) // 2
+        P1 = interpolation(fine.n, nc)
+        fine.P = sp.csr_matrix(sp.kron(P1, P1))
+        if free is not None and len(levels) == 1:
+            fine.P = sp.csr_matrix(sp.diags(free.astype(float)) @ fine.P)
+        Ac = sp.csr_matrix(fine.P.T @ fine.A @ fine.P)
+        # a coarse node that interpolates to held nodes only is decoupled: give it a 1
+        Ac = sp.csr_matrix(Ac + sp.diags((Ac.diagonal() == 0).astype(float)))
+        levels.append(Level(Ac, nc))
+    levels[-1].direct = spla.splu(levels[-1].A.tocsc())
+    return levels
+
+
+def v_cycle(levels: list[Level], k: int, b: Array, x: Array, smoother: str) -> Array:
+    """One V(1,1) cycle for ``A_k x = b`` from x."""
+    L = levels[k]
+    if L.direct is not None:
+        return np.asarray(L.direct.solve(b), dtype=float)
+    x = L.sweeps.relax(smoother, x, b)
+    assert L.P is not None
+    r = b - L.A @ x
+    x = x + L.P @ v_cycle(levels, k + 1, L.P.T @ r, np.zeros(L.P.shape[1]), smoother)
+    return L.sweeps.relax(smoother, x, b)
+
+
+def held_operator(J: sp.spmatrix, free: NDArray[np.bool_]) -> sp.csr_matrix:
+    """J with the rows and columns of held unknowns replaced by the identity."""
+    D = sp.diags(free.astype(float))
+    return sp.csr_matrix(D @ J @ D + sp.diags((~free).astype(float)))
+
+
+def convergence_factor(
+    A: sp.csr_matrix,
+    n: int,
+    smoother: str,
+    free: NDArray[np.bool_] | None = None,
+    seed: int = 0,
+) -> float:
+    """Mean residual reduction per V(1,1) cycle over cycles 6 to :data:`CYCLES`."""
+    levels = hierarchy(A, n, free)
+    x = np.random.default_rng(seed).uniform(-1.0, 1.0, A.shape[0])
+    b = np.zeros_like(x)
+    norms = [np.linalg.norm(A @ x)]
+    for _ in range(CYCLES):
+        x = v_cycle(levels, 0, b, x, smoother)
+        norms.append(np.linalg.norm(A @ x))
+    return float((norms[-1] / norms[5]) ** (1.0 / (CYCLES - 5)))
+
+
+def analyse(n: int, steps: list[int], warm_cycles: int = 0) -> list[str]:
+    """One table row per step."""
+    from bench.gait_steps import gait_steps
+
+    rows = []
+    for k, _, prob, r in gait_steps(n, steps, warm_cycles):
+        st = prob.evaluate(r.pressure, r.eccentricity)
+        x = r.pressure[1:-1, 1:-1].ravel()
+        free = (x > 0) & st.film[1:-1, 1:-1].ravel()
+        A = held_operator(prob.jacobian(r.pressure, st), free)
+        cells = ' | '.join(
+            f'{convergence_factor(A, n, kind, free):.2g}'
+            for kind in ('point', 'phi', 'alternating')
+        )
+        rows.append(f'| {k} | {int(free.sum())} | {cells} |')
+    return rows
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    ap.add_argument('--grid', type=int, default=100, help='nodes per direction')
+    ap.add_argument('--steps', default='10,15,20,35', help='gait steps (0-based)')
+    ap.add_argument('--warm-cycles', type=int, default=0, help='cycles before the analysed one')
+    a = ap.parse_args(argv)
+    print(
+        f'{a.grid} x {a.grid} nodes, subject01, 70 steps per cycle, tol_N = 1e-3, '
+        f'cycle {a.warm_cycles + 1}; residual reduction per V(1,1) cycle'
+    )
+    print('| step | free nodes | Gauss-Seidel | line GS along phi | alternating line GS |')
+    print('|---|---|---|---|---|')
+    for row in analyse(a.grid, [int(k) for k in a.steps.split(',')], a.warm_cycles):
+        print(row)
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,39 @@
+"""The multigrid of ``bench.multigrid`` on model operators with known behaviour."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bench.multigrid import convergence_factor, held_operator, interpolation
+from tests.bench.model_operators import grid_operator
+
+
+def test_interpolation_is_exact_for_linear_functions_between_rims() -> None:
+    # 100 nodes onto 50: the coarse nodes are not fine nodes
+    P = interpolation(100, 50)
+    xc = np.linspace(0.0, np.pi, 50)[1:-1]
+    xf = np.linspace(0.0, np.pi, 100)[1:-1]
+    f = lambda x: np.sin(x)  # vanishes on the rims, as the pressure does
+    assert np.max(np.abs(P @ f(xc) - f(xf))) < 2e-3  # O(h^2) of the coarse grid
+    assert P.shape == (98, 48)
+
+
+@pytest.mark.parametrize('n', [33, 34])
+def test_the_laplacian_converges_at_the_textbook_rate(n: int) -> None:
+    A, _, _ = grid_operator(n - 2, 1.0, 1.0)
+    point = convergence_factor(A, n, 'point')
+    # V(1,1) with lexicographic Gauss-Seidel: about 0.1-0.15 per cycle, for a grid whose
+    # intervals halve (33) and one whose do not (34)
+    assert point < 0.2
+    assert convergence_factor(A, n, 'alternating') < point
+
+
+def test_held_nodes_are_left_out_of_the_coarse_grid_correction() -> None:
+    n = 34
+    A, i, j = grid_operator(n - 2, 1.0, 1.0)
+    free = ~((abs(i - 10) < 6) & (abs(j - 20) < 6))  # a held square, as a contact zone
+    H = held_operator(A, free)
+    with_free = convergence_factor(H, n, 'alternating', free)
+    assert with_free < 0.2
+    assert with_free < convergence_factor(H, n, 'alternating')
