@@ -11,7 +11,9 @@ fine ones), bilinear interpolation P between them that leaves the held nodes alo
 Galerkin coarse operators ``P^T A P``, down to at most 12 x 12 nodes, solved directly
 there. Printed per step and smoother (lexicographic Gauss-Seidel, line Gauss-Seidel along
 phi, alternating line Gauss-Seidel): the mean residual reduction per V(1,1) cycle over
-cycles 6-10 from a random error of ``A e = 0``. README, "Benchmarks".
+cycles 6-10 from a random error of ``A e = 0``; and the iterations of GMRES, preconditioned
+by one alternating V(1,1) cycle each, to bring a random right-hand side's residual down by
+1e-10. README, "Benchmarks".
 """
 
 from __future__ import annotations
@@ -118,6 +120,30 @@ def convergence_factor(
     return float((norms[-1] / norms[5]) ** (1.0 / (CYCLES - 5)))
 
 
+def gmres_iterations(
+    A: sp.csr_matrix, n: int, smoother: str, free: NDArray[np.bool_] | None = None, seed: int = 0
+) -> int:
+    """GMRES iterations, each preconditioned by one V(1,1) cycle, that bring the residual of
+    a random right-hand side down by 1e-10 (restart 50; -1 if 200 do not)."""
+    levels = hierarchy(A, n, free)
+    m = A.shape[0]
+    M = spla.LinearOperator(
+        (m, m), matvec=lambda r: v_cycle(levels, 0, np.ravel(r), np.zeros(m), smoother)
+    )
+    b = np.random.default_rng(seed).uniform(-1.0, 1.0, m)
+    if free is not None:
+        b = b * free
+    count = [0]
+
+    def tick(_: object) -> None:
+        count[0] += 1
+
+    _, info = spla.gmres(
+        A, b, M=M, rtol=1e-10, restart=50, maxiter=4, callback=tick, callback_type='pr_norm'
+    )
+    return count[0] if info == 0 else -1
+
+
 def analyse(n: int, steps: list[int], warm_cycles: int = 0) -> list[str]:
     """One table row per step."""
     from bench.gait_steps import gait_steps
@@ -132,7 +158,8 @@ def analyse(n: int, steps: list[int], warm_cycles: int = 0) -> list[str]:
             f'{convergence_factor(A, n, kind, free):.2g}'
             for kind in ('point', 'phi', 'alternating')
         )
-        rows.append(f'| {k} | {int(free.sum())} | {cells} |')
+        its = gmres_iterations(A, n, 'alternating', free)
+        rows.append(f'| {k} | {int(free.sum())} | {cells} | {its} |')
     return rows
 
 
@@ -146,8 +173,11 @@ def main(argv: list[str] | None = None) -> None:
         f'{a.grid} x {a.grid} nodes, subject01, 70 steps per cycle, tol_N = 1e-3, '
         f'cycle {a.warm_cycles + 1}; residual reduction per V(1,1) cycle'
     )
-    print('| step | free nodes | Gauss-Seidel | line GS along phi | alternating line GS |')
-    print('|---|---|---|---|---|')
+    print(
+        '| step | free nodes | Gauss-Seidel | line GS along phi | alternating line GS '
+        '| GMRES iterations to 1e-10, alternating V(1,1) as preconditioner |'
+    )
+    print('|---|---|---|---|---|---|')
     for row in analyse(a.grid, [int(k) for k in a.steps.split(',')], a.warm_cycles):
         print(row)
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bench.multigrid import convergence_factor, held_operator, interpolation
+from bench.multigrid import convergence_factor, gmres_iterations, held_operator, interpolation
 from tests.bench.model_operators import grid_operator
 
 
@@ -37,3 +37,9 @@ def test_held_nodes_are_left_out_of_the_coarse_grid_correction() -> None:
     with_free = convergence_factor(H, n, 'alternating', free)
     assert with_free < 0.2
     assert with_free < convergence_factor(H, n, 'alternating')
+
+
+def test_gmres_with_one_cycle_per_iteration_reaches_1e_10_in_a_few_iterations() -> None:
+    A, _, _ = grid_operator(32, 1.0, 1.0)
+    # a V(1,1) cycle reduces the residual by about 0.02: 1e-10 in some 6-7 iterations
+    assert 0 < gmres_iterations(A, 34, 'alternating') <= 10
