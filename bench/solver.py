@@ -26,6 +26,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from typing import Any
 
 import numpy as np
 
@@ -53,7 +54,8 @@ def worker(
     if start and algorithm == 'coupled':
         for k in range(start):
             s.step(load=N[k], omega=W[k], dt=dt)
-        np.savez(state, **s.state.to_arrays())
+        arrays: dict[str, Any] = s.state.to_arrays()
+        np.savez(state, **arrays)
     elif start:
         with np.load(state) as f:
             s.restore(SolverState.from_arrays(dict(f)))
