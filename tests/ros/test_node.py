@@ -145,7 +145,8 @@ def test_a_bad_sample_is_answered_and_loses_nothing(setup) -> None:
     before = node.solver.state.to_arrays()
     probe.send(1_015_700_000, [0.0, float('nan'), 0.0], OMEGA)  # broken telemetry
     probe.send(1_000_000_000 - 5_000_000, LOAD, OMEGA)  # stamp going backwards
-    spin.until(lambda: len(probe.got['/mehl/state']) == 3)
+    # an answer's state and diagnostics are two messages: wait for both
+    spin.until(lambda: len(probe.got['/mehl/state']) == 3 and len(probe.got['/diagnostics']) == 3)
     bad = probe.got['/mehl/state'][1:]
     assert not bad[0].converged and 'wrench.force' in bad[0].error and 'not finite' in bad[0].error
     assert not bad[1].converged and 'does not follow the previous sample' in bad[1].error
