@@ -259,7 +259,7 @@ def test_a_dropout_restarts_the_time_step_instead_of_taking_the_gap(setup) -> No
     # a 0.2 s gap is a (long) time step; a 15 s one is a telemetry dropout (max_dt 0.25 s)
     for ns in (t0, t0 + 200_000_000, t0 + 15_200_000_000, t0 + 15_215_700_000):
         probe.send(ns, LOAD, OMEGA)
-    spin.until(lambda: len(probe.got['/diagnostics']) == 4)
+    spin.until(lambda: len(probe.got['/diagnostics']) == 4 and len(probe.got['/mehl/state']) == 4)
     states = probe.got['/mehl/state']
     assert all(s.converged for s in states)
     first_dt = node.get_parameter('first_dt').value
