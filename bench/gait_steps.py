@@ -6,7 +6,12 @@ from collections.abc import Iterator
 from typing import TYPE_CHECKING, NamedTuple
 
 if TYPE_CHECKING:
+    import numpy as np
+    import scipy.sparse as sp
+    from numpy.typing import NDArray
+
     from solver import Solver, StepResult
+    from solver.film import LocalState
     from solver.newton import StepProblem
 
 SAMPLES_PER_CYCLE = 70
@@ -43,3 +48,23 @@ def gait_steps(n: int, steps: list[int], warm_cycles: int = 0) -> Iterator[GaitS
                 P, s.grid, before.wear_depth, before.rho_h, before.eccentricity, W[k], dt
             )
             yield GaitStep(k - start, s, prob, r)
+
+
+class FrozenStep(NamedTuple):
+    """A converged step's Reynolds Jacobian and where the fluid pressure is free."""
+
+    jacobian: sp.csc_matrix
+    """dR/dp at the converged pressure (interior unknowns, row-major)."""
+    state: LocalState
+    """The model at the converged pressure and eccentricity."""
+    pressurised: NDArray[np.bool_]
+    """(nt - 2, np - 2) interior nodes with p > 0 and an open film (no contact): the
+    unknowns a projected relaxation moves; cavitated and contact nodes are held."""
+
+
+def frozen(step: GaitStep) -> FrozenStep:
+    """The Jacobian of ``step`` at its answer, for the relaxation and multigrid studies."""
+    r = step.result
+    st = step.problem.evaluate(r.pressure, r.eccentricity)
+    pressurised = (r.pressure[1:-1, 1:-1] > 0) & st.film[1:-1, 1:-1]
+    return FrozenStep(step.problem.jacobian(r.pressure, st), st, pressurised)

@@ -92,28 +92,25 @@ def residual_factors(
         for _ in range(count):
             e = sweeps.apply(kind, e)
         r = sweeps.A @ e
-        per_sweep = (np.linalg.norm(r) / np.linalg.norm(r0)) ** (
-            1.0 / (count * (2 if kind == 'alternating' else 1))
-        )
+        per_sweep = (np.linalg.norm(r) / np.linalg.norm(r0)) ** (1.0 / SWEEPS)
         out[kind] = (float(per_sweep), float(np.mean(np.abs(r) > np.abs(r0))))
     return out
 
 
 def analyse(n: int, steps: list[int], warm_cycles: int = 0) -> list[str]:
     """One table row per step."""
-    from bench.gait_steps import gait_steps
+    from bench.gait_steps import frozen, gait_steps
 
     rows = []
     m = n - 2
     I, Jj = np.meshgrid(np.arange(m), np.arange(m), indexing='ij')
-    for k, _, prob, r in gait_steps(n, steps, warm_cycles):
-        st = prob.evaluate(r.pressure, r.eccentricity)
-        x = r.pressure[1:-1, 1:-1].ravel()
-        free = np.flatnonzero((x > 0) & st.film[1:-1, 1:-1].ravel())
-        A = sp.csr_matrix(prob.jacobian(r.pressure, st))[free][:, free]
+    for step in gait_steps(n, steps, warm_cycles):
+        J, _, pressurised = frozen(step)
+        free = np.flatnonzero(pressurised.ravel())
+        A = sp.csr_matrix(J)[free][:, free]
         f = residual_factors(A, I.ravel()[free], Jj.ravel()[free])
         cells = ' | '.join(f'{f[kind][0]:.2f} ({f[kind][1]:.2f})' for kind in KINDS)
-        rows.append(f'| {k} | {free.size} | {cells} |')
+        rows.append(f'| {step.step} | {free.size} | {cells} |')
     return rows
 
 

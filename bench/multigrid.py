@@ -146,20 +146,19 @@ def gmres_iterations(
 
 def analyse(n: int, steps: list[int], warm_cycles: int = 0) -> list[str]:
     """One table row per step."""
-    from bench.gait_steps import gait_steps
+    from bench.gait_steps import frozen, gait_steps
 
     rows = []
-    for k, _, prob, r in gait_steps(n, steps, warm_cycles):
-        st = prob.evaluate(r.pressure, r.eccentricity)
-        x = r.pressure[1:-1, 1:-1].ravel()
-        free = (x > 0) & st.film[1:-1, 1:-1].ravel()
-        A = held_operator(prob.jacobian(r.pressure, st), free)
+    for step in gait_steps(n, steps, warm_cycles):
+        J, _, pressurised = frozen(step)
+        free = pressurised.ravel()
+        A = held_operator(J, free)
         cells = ' | '.join(
             f'{convergence_factor(A, n, kind, free):.2g}'
             for kind in ('point', 'phi', 'alternating')
         )
         its = gmres_iterations(A, n, 'alternating', free)
-        rows.append(f'| {k} | {int(free.sum())} | {cells} | {its} |')
+        rows.append(f'| {step.step} | {int(free.sum())} | {cells} | {its} |')
     return rows
 
 

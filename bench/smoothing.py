@@ -80,24 +80,24 @@ def _modes(*stencil: Array) -> tuple[Array, ...]:
 
 def analyse(n: int, steps: list[int], warm_cycles: int = 0) -> list[str]:
     """One table row per step in ``steps``."""
-    from bench.gait_steps import gait_steps
+    from bench.gait_steps import frozen, gait_steps
 
     rows = []
     q = lambda v: f'{np.median(v):.2g} / {np.percentile(v, 90):.2g} / {v.max():.2g}'
-    for j, _, prob, r in gait_steps(n, steps, warm_cycles):
-        st = prob.evaluate(r.pressure, r.eccentricity)
-        C, tm, tp, pm, pp = stencils(prob.jacobian(r.pressure, st), n - 2, n - 2)
-        x, pt = r.pressure[1:-1, 1:-1], st.p_t[1:-1, 1:-1]
-        pressurised = (x > 0) & st.film[1:-1, 1:-1]
+    for step in gait_steps(n, steps, warm_cycles):
+        J, st, pressurised = frozen(step)
+        C, tm, tp, pm, pp = stencils(J, n - 2, n - 2)
+        pt = st.p_t[1:-1, 1:-1]
         loaded = pressurised & (pt > 0.1 * pt.max())
         half = lambda a, b: np.abs(b - a) / np.maximum(np.abs(a + b), 1e-300)
         peclet = np.maximum(half(tm, tp), half(pm, pp))
         dominant = np.abs(C) >= np.abs(tm) + np.abs(tp) + np.abs(pm) + np.abs(pp)
-        frozen = [v[loaded] for v in (C, tm, tp, pm, pp)]
-        gs, jac = smoothing_factors(*frozen)
-        phi_lines, theta_lines, alternating = line_factors(*frozen)
+        loaded_stencils = [v[loaded] for v in (C, tm, tp, pm, pp)]
+        gs, jac = smoothing_factors(*loaded_stencils)
+        phi_lines, theta_lines, alternating = line_factors(*loaded_stencils)
         rows.append(
-            f'| {j} | {int(pressurised.sum())} | {int(loaded.sum())} | {q(peclet[loaded])} '
+            f'| {step.step} | {int(pressurised.sum())} | {int(loaded.sum())} '
+            f'| {q(peclet[loaded])} '
             f'| {np.mean(~dominant[loaded]):.2f} | {q(gs)} | {np.mean(gs >= 1):.2f} '
             f'| {q(jac)} | {np.mean(jac >= 1):.2f} | {np.mean(phi_lines >= 1):.2f} '
             f'| {np.mean(theta_lines >= 1):.2f} | {q(alternating)} '

@@ -151,14 +151,14 @@ def table(runs: list[Run]) -> list[str]:
         else:
             other = plain.get(r.samples_per_cycle * r.substeps)
         label, dn, dp = '-', '-', '-'
-        common = other is not None and (
-            max(r.samples_per_cycle, other.samples_per_cycle)
-            % min(r.samples_per_cycle, other.samples_per_cycle)
-            == 0
-        )
-        if other is not None and common:  # else no common sample times
-            mean, big, p = differences(r, other)
-            label, dn, dp = str(other.samples_per_cycle), f'{mean:.1e} / {big:.1e}', f'{p:.1e}'
+        if other is not None:
+            try:
+                mean, big, p = differences(r, other)
+            except ValueError:  # no common sample times
+                pass
+            else:
+                label = str(other.samples_per_cycle)
+                dn, dp = f'{mean:.1e} / {big:.1e}', f'{p:.1e}'
         rows.append(
             f'| {r.samples_per_cycle} x {r.substeps} | {r.dt / r.substeps * 1e3:.2f} '
             f'| {annual_wear_rate(r.first_cycle_wear):.3f} '
