@@ -1,0 +1,432 @@
+"""The fixed point of (38) as the root of one equation, and Newton on it with inexact solves.
+
+    python -m bench.inexact_newton [--grid 41] [--steps 70] [--warm-cycles 0]
+                                   [--methods lu,lu+error=1e-2,projected+error=1e-2,multigrid]
+
+**The equation.** Write the interior unknowns of a step as ``q``, the *unprojected* iterate,
+and ``p = max(q, 0)``. Then ``p*`` is a fixed point of the projected Newton step (38),
+``p* = max(0, p* - J(p*)^-1 R(p*))``, exactly when ``q* = p* - J(p*)^-1 R(p*)`` is a root of
+
+    G(q) = R(p) + J(p) (q - p),        p = max(q, 0),
+
+the Reynolds residual extended linearly into ``q < 0`` (only the cavitated columns of J
+enter, as ``q - p`` vanishes elsewhere). G is continuous and piecewise smooth. One step of
+(38) from ``p`` is one Newton step on G with the matrix ``J(p)``:
+``q - J^-1 G(q) = p - J^-1 R(p)``. At the root that step vanishes, so Newton on G converges
+to the same answer with solves of any modest accuracy (inexact Newton). The projected
+iteration restarts ``q`` from ``p`` in every update and so throws away ``q < 0``; its step
+``-J^-1 R`` does *not* vanish at its fixed point (R is not zero next to the cavitation,
+``bench.fixed_point``), and a relative error in the solve leaves an error of that size in
+the answer. That is why the default loop needs exact solves (README, "how exact").
+
+**The study.** Plays the subject01 gait with the default algorithm, and the same steps
+(from the same state after ``--warm-cycles``) with the joint loop of :mod:`solver.coupled`
+written on q, for each method:
+
+* ``lu``: factorisations and chord steps as in the default loop, on q;
+* ``lu+error=E``: a random error added to each solve's answer, of E times its RMS on every
+  unknown, the kind of error an iterative solver leaves;
+* ``projected+error=E``: the same error in the projected loop (q restarted from p), which
+  is the default loop;
+* ``multigrid``: no factorisation; GMRES (restart 10, residual reduction ``ETA``) on the
+  Jacobian of each update, preconditioned by one V(1,1) cycle of :mod:`bench.multigrid`
+  (alternating line Gauss-Seidel, built on that Jacobian with the contact nodes held; they
+  get a diagonal solve), for the pressure and for the three columns of ``dR/dn``;
+* ``ilu``: the same GMRES with the ILU(0) of each update's Jacobian as the preconditioner.
+
+Printed per method: updates, factorisations and preconditioner cycles per step, fallbacks
+to the nested scheme, and the answers against the default algorithm's (largest relative
+difference of n and p_max over the steps, wear over the steps). README, "Benchmarks".
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, NamedTuple
+
+import numba
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from solver.film import LocalState
+    from solver.linear import Factorization
+    from solver.newton import History, Solution, StepProblem
+
+Array = NDArray[np.float64]
+
+ETA = 0.1
+"""Relative residual reduction of each GMRES solve of the multigrid method."""
+RESTART = 10
+
+
+@dataclass(frozen=True)
+class Method:
+    """How the joint loop's linear systems are solved, and on which iterate."""
+
+    solver: str
+    """'lu', 'multigrid' or 'ilu'."""
+    keep_negative: bool = True
+    """Iterate on q (False: the projected loop, q restarted from p in every update)."""
+    error: float = 0.0
+    """Random error added to each pressure solve's answer, relative to its RMS."""
+
+    @classmethod
+    def parse(cls, spec: str) -> Method:
+        """``lu``, ``projected``, ``multigrid`` or ``ilu``, optionally ``+error=E``."""
+        name, _, option = spec.partition('+error=')
+        if name not in ('lu', 'projected', 'multigrid', 'ilu'):
+            msg = f'unknown method {spec!r}: lu, projected, multigrid or ilu, optionally +error=E'
+            raise ValueError(msg)
+        return cls(
+            'lu' if name == 'projected' else name,
+            keep_negative=name != 'projected',
+            error=float(option) if option else 0.0,
+        )
+
+
+@dataclass
+class Counts:
+    """What a method spent over a run."""
+
+    cycles: int = 0
+    """Preconditioner applications (V-cycles) of the multigrid method."""
+    iterations: int = 0
+    """GMRES iterations of the multigrid method (scipy's GMRES applies the preconditioner
+    once more per solve, and once per restart)."""
+    solves: int = 0
+    """Linear solves (one per right-hand side)."""
+    fallbacks: int = 0
+    """Steps that fell back to the nested scheme."""
+
+
+def extended_residual(R: Array, J: sp.spmatrix, q: Array) -> Array:
+    """``G(q) = R(p) + J(p) (q - p)`` at the interior unknowns, given ``R`` and ``J`` at
+    ``p = max(q, 0)`` (``q - p = min(q, 0)``), kg/s."""
+    return np.asarray(R + J @ np.minimum(q, 0.0), dtype=float)
+
+
+def unprojected(prob: StepProblem, p: Array, st: LocalState) -> Array:
+    """``q = p - J(p)^-1 R(p)`` at the interior unknowns (flat), Pa: the root of G when
+    ``p`` is a fixed point of (38)."""
+    x = p[1:-1, 1:-1].ravel()
+    return x + prob.factorize(p, st).solve(-prob.residual(p, st))
+
+
+class _Krylov:
+    """GMRES on the current Jacobian J with a preconditioner M (set by a subclass)."""
+
+    def __init__(self, J: sp.csr_matrix, M: spla.LinearOperator, counts: Counts) -> None:
+        self.J, self.M, self.counts = J, M, counts
+
+    def _tick(self, _: object) -> None:
+        self.counts.iterations += 1
+
+    def solve(self, B: Array) -> Array:
+        """Each column of B (m,) or (m, k) to the relative residual :data:`ETA`."""
+        cols = B.reshape(B.shape[0], -1)
+        X = np.empty_like(cols)
+        for k in range(cols.shape[1]):
+            X[:, k] = spla.gmres(
+                self.J,
+                cols[:, k],
+                rtol=ETA,
+                restart=RESTART,
+                maxiter=3,
+                M=self.M,
+                callback=self._tick,
+                callback_type='pr_norm',
+            )[0]
+        self.counts.solves += cols.shape[1]
+        return X.reshape(B.shape)
+
+
+class _Multigrid(_Krylov):
+    """One V(1,1) cycle (alternating lines) on the current Jacobian as the preconditioner;
+    the contact nodes are held in the hierarchy and get a diagonal solve."""
+
+    def __init__(self, J: sp.spmatrix, film: NDArray[np.bool_], n: int, counts: Counts) -> None:
+        from bench.multigrid import held_operator, hierarchy, v_cycle
+
+        A = sp.csr_matrix(J)
+        levels = hierarchy(held_operator(A, film), n, film)
+        diag = A.diagonal()
+        m = A.shape[0]
+
+        def cycle(r: Array) -> Array:
+            counts.cycles += 1
+            r = np.ravel(r)
+            z = v_cycle(levels, 0, r * film, np.zeros(m), 'alternating')
+            return np.where(film, z, r / diag)
+
+        super().__init__(A, spla.LinearOperator((m, m), matvec=cycle), counts)
+
+
+@numba.njit(cache=True)
+def _ilu0_pivots(J: Array) -> Array:  # pragma: no cover - compiled
+    """Pivots of the ILU(0) of a 5-point matrix (5, m, n): centre, theta-, theta+, phi-,
+    phi+ couplings of each row (row-major unknowns). On this stencil ILU(0) drops only the
+    fill at (i-1, j+1) and (i+1, j-1), so it is ``(D + L) D^-1 (D + U)`` with pivots D."""
+    m, n = J.shape[1], J.shape[2]
+    d = np.empty((m, n))
+    for i in range(m):
+        for j in range(n):
+            v = J[0, i, j]
+            if j > 0:
+                v -= J[3, i, j] * J[4, i, j - 1] / d[i, j - 1]
+            if i > 0:
+                v -= J[1, i, j] * J[2, i - 1, j] / d[i - 1, j]
+            d[i, j] = v
+    return d
+
+
+@numba.njit(cache=True)
+def _ilu0_solve(J: Array, d: Array, r: Array) -> Array:  # pragma: no cover - compiled
+    """``(D + L) D^-1 (D + U) x = r`` for r (m, n)."""
+    m, n = d.shape
+    z = np.empty((m, n))
+    for i in range(m):
+        for j in range(n):
+            v = r[i, j]
+            if j > 0:
+                v -= J[3, i, j] * z[i, j - 1]
+            if i > 0:
+                v -= J[1, i, j] * z[i - 1, j]
+            z[i, j] = v / d[i, j]
+    for i in range(m - 1, -1, -1):
+        for j in range(n - 1, -1, -1):
+            v = 0.0
+            if j < n - 1:
+                v += J[4, i, j] * z[i, j + 1]
+            if i < m - 1:
+                v += J[2, i, j] * z[i + 1, j]
+            z[i, j] -= v / d[i, j]
+    return z
+
+
+class _ILU0(_Krylov):
+    """The ILU(0) of the current Jacobian as the preconditioner."""
+
+    def __init__(self, prob: StepProblem, p: Array, st: LocalState, counts: Counts) -> None:
+        from solver.reynolds import _geometry, _jacobian
+
+        grid, c, dd = prob.grid, st.coeffs, st.d_dp
+        m, n = grid.theta.size - 2, grid.phi.size - 2
+        J5 = np.empty((5, m, n))
+        geometry = _geometry(grid, prob.R, prob.dt)
+        _jacobian(*geometry, c.f, dd.f, dd.u_theta, dd.u_phi, dd.u_t, p, J5)
+        J5[1, 0, :] = J5[2, -1, :] = J5[3, :, 0] = J5[4, :, -1] = 0.0  # rim couplings
+        d = _ilu0_pivots(J5)
+
+        def apply(r: Array) -> Array:
+            counts.cycles += 1
+            return _ilu0_solve(J5, d, np.ravel(r).reshape(m, n)).ravel()
+
+        M = spla.LinearOperator((m * n, m * n), matvec=apply)
+        super().__init__(sp.csr_matrix(prob.jacobian(p, st)), M, counts)
+
+
+def joint_loop(
+    prob: StepProblem,
+    N_ref: Array,
+    n: Array,
+    p: Array,
+    hist: History,
+    factor: Factorization | None,
+    method: Method,
+    counts: Counts,
+    rng: np.random.Generator,
+) -> Solution | None:
+    """:func:`solver.coupled._joint_newton` on q with ``method``'s solves; None when it does
+    not converge in as many updates."""
+    from solver.coupled import JOINT_ITERATIONS, REUSE_BELOW, REUSE_CONTRACTION
+    from solver.newton import MAX_HALVINGS, Solution, load_scale, relative_change
+    from solver.reynolds import load_derivatives, residual_d_dn
+
+    P, grid = prob.P, prob.grid
+    scale = load_scale(N_ref)
+    st = prob.evaluate(p, n)
+    F = prob.load(st) - N_ref
+    q = p[1:-1, 1:-1].ravel().copy()
+    change, last_change, settled = np.inf, np.inf, False
+    Xn: Array | None = None
+    if factor is not None and factor.values.shape != grid.rows.shape:
+        factor = None
+    for _ in range(min(JOINT_ITERATIONS, P.max_pressure_iterations)):
+        hist.load.append(float(np.linalg.norm(F)) / scale)
+        if change <= P.tol_p and settled and hist.load[-1] <= P.tol_N:
+            return Solution(p, n, st, hist, factor)
+        x = p[1:-1, 1:-1].ravel()
+        R = prob.residual(p, st)
+        G = extended_residual(R, prob.jacobian(p, st), q) if method.keep_negative else R
+        if method.solver in ('multigrid', 'ilu'):
+            film = st.film[1:-1, 1:-1].ravel()
+            mg: _Krylov = (
+                _ILU0(prob, p, st, counts)
+                if method.solver == 'ilu'
+                else _Multigrid(prob.jacobian(p, st), film, grid.shape[0], counts)
+            )
+            x0 = mg.solve(-G)
+            Xn = mg.solve(residual_d_dn(grid, prob.R, prob.dt, st, p))
+        else:
+            chord = settled and change < REUSE_BELOW and change <= REUSE_CONTRACTION * last_change
+            if factor is None or not (Xn is None or chord):
+                factor = prob.factorize(p, st)
+                hist.factorizations += 1
+                Xn = None
+            if Xn is None:
+                X = factor.solve(np.column_stack([-G, residual_d_dn(grid, prob.R, prob.dt, st, p)]))
+                x0, Xn = X[:, 0], X[:, 1:]
+                counts.solves += 4
+            else:
+                x0 = factor.solve(-G)
+                counts.solves += 1
+        if method.error:  # of the solve's size, on every unknown
+            size = float(np.linalg.norm(x0)) / np.sqrt(x0.size)
+            x0 = x0 + method.error * size * rng.standard_normal(x0.size)
+        hist.pressure_solves += 1
+        target = q + x0  # where the update goes before the eccentricity correction
+        dN_dp, dN_dn = load_derivatives(grid, prob.R, st)
+        dN_dp = dN_dp * (target > 0.0)  # columns the projection keeps
+        try:
+            dn = np.linalg.solve(dN_dn - dN_dp @ Xn, -F - dN_dp @ (target - x))
+        except np.linalg.LinAlgError:
+            return None
+        dq = x0 - Xn @ dn
+        lam = 1.0
+        for _ in range(MAX_HALVINGS):
+            n_new = n + lam * dn
+            q_new = q + lam * dq
+            p_new = prob.with_interior(p, q_new, st, n_new)
+            st_new = prob.evaluate(p_new, n_new)
+            if np.max(p_new) < P.pressure_cap and np.all(np.isfinite(st_new.coeffs.f)):
+                break
+            lam *= 0.5
+        else:
+            return None
+        x_new = p_new[1:-1, 1:-1].ravel()
+        # the limited positive values, and the negative ones kept (or dropped: (38))
+        q = np.where(q_new > 0.0, x_new, q_new) if method.keep_negative else x_new.copy()
+        last_change, change = change, relative_change(st_new.p_t, st.p_t) / lam
+        settled = bool(np.array_equal(st_new.film, st.film))
+        hist.pressure.append(change)
+        p, n, st = p_new, n_new, st_new
+        F = prob.load(st) - N_ref
+    return None
+
+
+class Run(NamedTuple):
+    """Answers and cost of the timed steps of one method."""
+
+    eccentricity: Array
+    """(steps, 3) n."""
+    p_max: Array
+    """(steps,) peak total pressure, Pa."""
+    wear: float
+    """Wear volume of the steps, m^3."""
+    updates: float
+    """Newton updates per step."""
+    factorizations: float
+    """Per step."""
+    counts: Counts
+
+
+def play(n: int, steps: int, warm_cycles: int = 0, method: Method | None = None) -> Run:
+    """``steps`` subject01 steps on ``n x n`` nodes (tol_N = 1e-3) after ``warm_cycles`` cycles
+    of the default algorithm; with the default algorithm or with ``method``."""
+    from unittest import mock
+
+    import solver.solver
+    from bench.gait_steps import SAMPLES_PER_CYCLE
+    from solver import Parameters, Solver
+    from solver.coupled import solve_coupled
+    from solver.gait import cup_frame_inputs
+    from solver.newton import History, solve_nested
+
+    counts = Counts()
+    rng = np.random.default_rng(0)
+
+    def step(
+        prob: StepProblem,
+        N_ref: Array,
+        trials: tuple[Array, ...],
+        p0: Array,
+        predicted: Array | None = None,
+        factor: Factorization | None = None,
+    ) -> Solution:
+        assert method is not None
+        hist = History()
+        start = p0 if predicted is None else predicted
+        n0 = np.array(trials[0], dtype=float)
+        sol = joint_loop(prob, N_ref, n0, start, hist, factor, method, counts, rng)
+        if sol is not None:
+            return sol
+        counts.fallbacks += 1
+        return solve_nested(prob, N_ref, trials, p0, hist)
+
+    P = Parameters(n_theta=n, n_phi=n, tol_N=1e-3)
+    start = SAMPLES_PER_CYCLE * warm_cycles
+    N, W, dt = cup_frame_inputs(
+        P, samples_per_cycle=SAMPLES_PER_CYCLE, cycles=-(-(start + steps) // SAMPLES_PER_CYCLE)
+    )
+    s = Solver(P)
+    for k in range(start):
+        s.step(load=N[k], omega=W[k], dt=dt)
+    e, p_max, wear, updates, lus = [], [], 0.0, 0, 0
+    with mock.patch.object(
+        solver.solver, 'solve_coupled', solve_coupled if method is None else step
+    ):
+        for k in range(start, start + steps):
+            r = s.step(load=N[k], omega=W[k], dt=dt)
+            e.append(r.eccentricity)
+            p_max.append(r.p_max)
+            wear += r.wear_volume_increment
+            updates += r.iterations
+            lus += r.factorizations
+    return Run(np.array(e), np.array(p_max), wear, updates / steps, lus / steps, counts)
+
+
+def row(spec: str, r: Run, default: Run) -> str:
+    """One table row: cost per step and the answers against the default algorithm's."""
+    dn = np.linalg.norm(r.eccentricity - default.eccentricity, axis=1)
+    dn = dn / np.linalg.norm(default.eccentricity, axis=1)
+    dp = np.abs(r.p_max / default.p_max - 1.0)
+    c = r.counts
+    its = f'{c.iterations / c.solves:.2f} / {c.cycles / c.solves:.2f}' if c.cycles else '-'
+    return (
+        f'| {spec} | {r.updates:.2f} | {r.factorizations:.2f} | {its} | {c.fallbacks} '
+        f'| {dn.max():.1e} | {dp.max():.1e} | {r.wear / default.wear - 1:+.1e} |'
+    )
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    ap.add_argument('--grid', type=int, default=41, help='nodes per direction')
+    ap.add_argument('--steps', type=int, default=70, help='gait steps timed')
+    ap.add_argument('--warm-cycles', type=int, default=0, help='cycles before the steps')
+    ap.add_argument(
+        '--methods',
+        default='lu,lu+error=1e-2,projected+error=1e-2,multigrid',
+        help='comma-separated: lu, projected, multigrid, ilu, each optionally +error=E',
+    )
+    a = ap.parse_args(argv)
+    default = play(a.grid, a.steps, a.warm_cycles)
+    print(
+        f'{a.grid} x {a.grid} nodes, subject01, 70 steps per cycle, tol_N = 1e-3, steps '
+        f'{a.warm_cycles * 70}-{a.warm_cycles * 70 + a.steps - 1}; default algorithm: '
+        f'{default.updates:.2f} updates and {default.factorizations:.2f} factorisations per step'
+    )
+    print(
+        '| method | updates/step | LU/step | GMRES iterations / V-cycles per solve | fallbacks '
+        '| n: max difference | p_max: max difference | wear |'
+    )
+    print('|---|---|---|---|---|---|---|---|')
+    for spec in a.methods.split(','):
+        print(row(spec, play(a.grid, a.steps, a.warm_cycles, Method.parse(spec)), default))
+
+
+if __name__ == '__main__':
+    main()
