@@ -32,6 +32,8 @@ written on q, for each method:
   Jacobian of each update, preconditioned by one V(1,1) cycle of :mod:`bench.multigrid`
   (alternating line Gauss-Seidel, built on that Jacobian with the contact nodes held; they
   get a diagonal solve), for the pressure and for the three columns of ``dR/dn``;
+* ``multigrid1``: the same, but one V-cycle for each column of ``dR/dn`` instead of GMRES
+  (they only enter the eccentricity's Schur complement);
 * ``ilu``: the same GMRES with the ILU(0) of each update's Jacobian as the preconditioner.
 
 Printed per method: updates, factorisations and preconditioner cycles per step, fallbacks
@@ -68,7 +70,7 @@ class Method:
     """How the joint loop's linear systems are solved, and on which iterate."""
 
     solver: str
-    """'lu', 'multigrid' or 'ilu'."""
+    """'lu', 'multigrid', 'multigrid1' or 'ilu'."""
     keep_negative: bool = True
     """Iterate on q (False: the projected loop, q restarted from p in every update)."""
     error: float = 0.0
@@ -76,10 +78,14 @@ class Method:
 
     @classmethod
     def parse(cls, spec: str) -> Method:
-        """``lu``, ``projected``, ``multigrid`` or ``ilu``, optionally ``+error=E``."""
+        """``lu``, ``projected``, ``multigrid``, ``multigrid1`` or ``ilu``, optionally
+        ``+error=E``."""
         name, _, option = spec.partition('+error=')
-        if name not in ('lu', 'projected', 'multigrid', 'ilu'):
-            msg = f'unknown method {spec!r}: lu, projected, multigrid or ilu, optionally +error=E'
+        if name not in ('lu', 'projected', 'multigrid', 'multigrid1', 'ilu'):
+            msg = (
+                f'unknown method {spec!r}: lu, projected, multigrid, multigrid1 or ilu, '
+                'optionally +error=E'
+            )
             raise ValueError(msg)
         return cls(
             'lu' if name == 'projected' else name,
@@ -124,6 +130,11 @@ class _Krylov:
 
     def _tick(self, _: object) -> None:
         self.counts.iterations += 1
+
+    def precondition(self, B: Array) -> Array:
+        """M applied to each column of B (m, k): one preconditioner cycle each."""
+        self.counts.solves += B.shape[1]
+        return np.column_stack([self.M.matvec(B[:, k]) for k in range(B.shape[1])])
 
     def solve(self, B: Array) -> Array:
         """Each column of B (m,) or (m, k) to the relative residual :data:`ETA`."""
@@ -262,7 +273,7 @@ def joint_loop(
         x = p[1:-1, 1:-1].ravel()
         R = prob.residual(p, st)
         G = extended_residual(R, prob.jacobian(p, st), q) if method.keep_negative else R
-        if method.solver in ('multigrid', 'ilu'):
+        if method.solver in ('multigrid', 'multigrid1', 'ilu'):
             film = st.film[1:-1, 1:-1].ravel()
             mg: _Krylov = (
                 _ILU0(prob, p, st, counts)
@@ -270,7 +281,8 @@ def joint_loop(
                 else _Multigrid(prob.jacobian(p, st), film, grid.shape[0], counts)
             )
             x0 = mg.solve(-G)
-            Xn = mg.solve(residual_d_dn(grid, prob.R, prob.dt, st, p))
+            dR_dn = residual_d_dn(grid, prob.R, prob.dt, st, p)
+            Xn = mg.precondition(dR_dn) if method.solver == 'multigrid1' else mg.solve(dR_dn)
         else:
             chord = settled and change < REUSE_BELOW and change <= REUSE_CONTRACTION * last_change
             if factor is None or not (Xn is None or chord):
@@ -410,7 +422,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument(
         '--methods',
         default='lu,lu+error=1e-2,projected+error=1e-2,multigrid',
-        help='comma-separated: lu, projected, multigrid, ilu, each optionally +error=E',
+        help='comma-separated: lu, projected, multigrid, multigrid1, ilu; optionally +error=E',
     )
     a = ap.parse_args(argv)
     default = play(a.grid, a.steps, a.warm_cycles)

@@ -14,12 +14,24 @@ phi, alternating line Gauss-Seidel): the mean residual reduction per V(1,1) cycl
 cycles 6-10 from a random error of ``A e = 0``; and the iterations of GMRES, preconditioned
 by one alternating V(1,1) cycle each, to bring a random right-hand side's residual down by
 1e-10. README, "Benchmarks".
+
+    python -m bench.multigrid --costs [--grid 100] [--steps 20]
+
+times instead what one update of a compiled multigrid would be made of, on the step's
+Jacobian, against what the default algorithm spends (median wall ms of 30 calls, one core):
+the model evaluation and assembly, a factorisation and a solve with it, a line Gauss-Seidel
+sweep compiled for the fine grid's 5-point stencil (:func:`phi_line_sweep`) and one for any
+CSR matrix (:func:`line_sweep`, for the Galerkin coarse operators), the residual and the
+transfers, and the Galerkin product ``P^T A P`` of the first coarse grid (scipy).
 """
 
 from __future__ import annotations
 
 import argparse
+import time
+from collections.abc import Callable
 
+import numba
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
@@ -144,6 +156,141 @@ def gmres_iterations(
     return count[0] if info == 0 else -1
 
 
+@numba.njit(cache=True)
+def phi_line_sweep(J: Array, x: Array, b: Array) -> Array:  # pragma: no cover - compiled
+    """One Gauss-Seidel sweep over the lines of constant theta of a 5-point operator, each
+    solved along phi (Thomas algorithm), in place: J (5, m, n) holds the centre, theta-,
+    theta+, phi-, phi+ couplings of each row (zero across the rim), x and b (m, n)."""
+    m, n = x.shape
+    d = np.empty(n)
+    r = np.empty(n)
+    for i in range(m):
+        for j in range(n):
+            v = b[i, j]
+            if i > 0:
+                v -= J[1, i, j] * x[i - 1, j]
+            if i < m - 1:
+                v -= J[2, i, j] * x[i + 1, j]
+            r[j] = v
+            d[j] = J[0, i, j]
+        for j in range(1, n):
+            w = J[3, i, j] / d[j - 1]
+            d[j] -= w * J[4, i, j - 1]
+            r[j] -= w * r[j - 1]
+        x[i, n - 1] = r[n - 1] / d[n - 1]
+        for j in range(n - 2, -1, -1):
+            x[i, j] = (r[j] - J[4, i, j] * x[i, j + 1]) / d[j]
+    return x
+
+
+@numba.njit(cache=True)
+def line_sweep(  # type: ignore[no-untyped-def]  # pragma: no cover - compiled
+    indptr, indices, data, x, b, order, line, position
+):
+    """One line Gauss-Seidel sweep of a CSR matrix, in place: ``order`` lists the unknowns
+    line by line (lines in sweep order), ``line[k]`` is unknown k's line and
+    ``position[k]`` its place along it. Couplings within a line beyond the neighbours, and
+    all to other lines, go to the right-hand side."""
+    m = x.size
+    lo, di, up, r = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
+    start = 0
+    while start < m:
+        L = line[order[start]]
+        end = start
+        while end < m and line[order[end]] == L:
+            end += 1
+        n = end - start
+        for t in range(n):
+            k = order[start + t]
+            rhs = b[k]
+            lo[t] = di[t] = up[t] = 0.0
+            for e in range(indptr[k], indptr[k + 1]):
+                col = indices[e]
+                s = position[col] - t if line[col] == L else 2
+                if s == 0:
+                    di[t] = data[e]
+                elif s == -1:
+                    lo[t] = data[e]
+                elif s == 1:
+                    up[t] = data[e]
+                else:
+                    rhs -= data[e] * x[col]
+            r[t] = rhs
+        for t in range(1, n):
+            w = lo[t] / di[t - 1]
+            di[t] -= w * up[t - 1]
+            r[t] -= w * r[t - 1]
+        r[n - 1] /= di[n - 1]
+        for t in range(n - 2, -1, -1):
+            r[t] = (r[t] - up[t] * r[t + 1]) / di[t]
+        for t in range(n):
+            x[order[start + t]] = r[t]
+        start = end
+    return x
+
+
+def _median_ms(f: Callable[[], object], repeat: int = 30) -> float:
+    f()
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t0)
+    return 1e3 * float(np.median(times))
+
+
+def costs(n: int, step: int) -> list[str]:
+    """The cost table's rows (component, median ms) at one gait step."""
+    from bench.gait_steps import frozen, gait_steps
+    from solver.reynolds import _geometry, _jacobian, residual_d_dn
+
+    (g,) = gait_steps(n, [step])
+    s, prob, p, e = g.solver, g.problem, g.result.pressure, g.result.eccentricity
+    J, st, _ = frozen(g)
+    film = st.film[1:-1, 1:-1].ravel()
+    A = held_operator(J, film)
+    m = n - 2
+    i, j = (a.ravel() for a in np.meshgrid(np.arange(m), np.arange(m), indexing='ij'))
+    rows, cols = np.arange(m * m), np.lexsort((i, j))
+    b = np.random.default_rng(0).standard_normal(m * m)
+    x = np.zeros(m * m)
+    c, d = st.coeffs, st.d_dp
+    J5 = np.empty((5, m, m))
+    _jacobian(*_geometry(s.grid, prob.R, prob.dt), c.f, d.f, d.u_theta, d.u_phi, d.u_t, p, J5)
+    J5[1, 0, :] = J5[2, -1, :] = J5[3, :, 0] = J5[4, :, -1] = 0.0
+    X, B = np.zeros((m, m)), b.reshape(m, m)
+    P1 = interpolation(n, (n + 1) // 2)
+    P = sp.csr_matrix(sp.kron(P1, P1))
+    Ac = sp.csr_matrix(P.T @ A @ P)
+    mc = (n + 1) // 2 - 2
+    ic, jc = (a.ravel() for a in np.meshgrid(np.arange(mc), np.arange(mc), indexing='ij'))
+    xc, bc = np.zeros(mc * mc), np.ones(mc * mc)
+    lu = prob.factorize(p, st)
+    timed = [
+        ('model evaluation (film.local_state)', lambda: prob.evaluate(p, e)),
+        ('Reynolds residual', lambda: prob.residual(p, st)),
+        ('Jacobian (CSC)', lambda: prob.jacobian(p, st)),
+        ('dR/dn', lambda: residual_d_dn(s.grid, prob.R, prob.dt, st, p)),
+        ('LU factorisation', lambda: prob.factorize(p, st)),
+        ('LU solve, one right side', lambda: lu.solve(b)),
+        ('line sweep along phi, 5-point kernel', lambda: phi_line_sweep(J5, X, B)),
+        ('line sweep along phi, CSR kernel', lambda: line_sweep(*_csr(A), x, b, rows, i, j)),
+        ('line sweep along theta, CSR kernel', lambda: line_sweep(*_csr(A), x, b, cols, j, i)),
+        ('residual b - A x (scipy)', lambda: b - A @ x),
+        ('restriction and interpolation (scipy)', lambda: P @ (P.T @ b)),
+        ('Galerkin P^T A P, first coarse grid (scipy)', lambda: P.T @ A @ P),
+        (
+            f'line sweep along phi on it, CSR kernel ({Ac.nnz / Ac.shape[0]:.0f} entries per row)',
+            lambda: line_sweep(*_csr(Ac), xc, bc, np.arange(mc * mc), ic, jc),
+        ),
+    ]
+    return [f'| {name} | {_median_ms(f):.3f} |' for name, f in timed]
+
+
+def _csr(A: sp.csr_matrix) -> tuple[Array, Array, Array]:
+    return A.indptr, A.indices, A.data
+
+
 def analyse(n: int, steps: list[int], warm_cycles: int = 0) -> list[str]:
     """One table row per step."""
     from bench.gait_steps import frozen, gait_steps
@@ -167,7 +314,16 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument('--grid', type=int, default=100, help='nodes per direction')
     ap.add_argument('--steps', default='10,15,20,35', help='gait steps (0-based)')
     ap.add_argument('--warm-cycles', type=int, default=0, help='cycles before the analysed one')
+    ap.add_argument('--costs', action='store_true', help='time the parts of an update instead')
     a = ap.parse_args(argv)
+    if a.costs:
+        step = int(a.steps.split(',')[0])
+        print(f'{a.grid} x {a.grid} nodes, subject01, step {step}: median ms of 30 calls')
+        print('| part | ms |')
+        print('|---|---|')
+        for row in costs(a.grid, step):
+            print(row)
+        return
     print(
         f'{a.grid} x {a.grid} nodes, subject01, 70 steps per cycle, tol_N = 1e-3, '
         f'cycle {a.warm_cycles + 1}; residual reduction per V(1,1) cycle'

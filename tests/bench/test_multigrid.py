@@ -4,8 +4,17 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 
-from bench.multigrid import convergence_factor, gmres_iterations, held_operator, interpolation
+from bench.line_relaxation import Sweeps
+from bench.multigrid import (
+    convergence_factor,
+    gmres_iterations,
+    held_operator,
+    interpolation,
+    line_sweep,
+    phi_line_sweep,
+)
 from tests.bench.model_operators import grid_operator
 
 
@@ -43,3 +52,31 @@ def test_gmres_with_one_cycle_per_iteration_reaches_1e_10_in_a_few_iterations() 
     A, _, _ = grid_operator(32, 1.0, 1.0)
     # a V(1,1) cycle reduces the residual by about 0.02: 1e-10 in some 6-7 iterations
     assert 0 < gmres_iterations(A, 34, 'alternating') <= 10
+
+
+def test_the_compiled_line_sweeps_are_line_gauss_seidel() -> None:
+    m = 20
+    A, i, j = grid_operator(m, 1.5, 0.5)  # unsymmetric, as a Couette term makes it
+    rng = np.random.default_rng(1)
+    A = sp.csr_matrix(A + sp.diags(rng.uniform(-0.5, 0.5, m * m)))  # variable diagonal
+    b, x0 = rng.standard_normal(m * m), rng.standard_normal(m * m)
+    sweeps = Sweeps(A, i, j)
+    csr = (A.indptr, A.indices, A.data)
+    for kind, order, line, position in (
+        ('phi', np.arange(m * m), i, j),
+        ('theta', np.lexsort((i, j)), j, i),
+    ):
+        expected = sweeps.relax(kind, x0, b)
+        got = line_sweep(*csr, x0.copy(), b, order, line, position)
+        assert np.max(np.abs(got - expected)) < 1e-12 * np.max(np.abs(expected))
+    # the 5-point kernel: centre, theta-, theta+, phi-, phi+ couplings of each row
+    D = A.todense().A
+    k = np.arange(m * m).reshape(m, m)
+    J5 = np.zeros((5, m, m))
+    J5[0] = D[k, k]
+    J5[1, 1:] = D[k[1:], k[:-1]]
+    J5[2, :-1] = D[k[:-1], k[1:]]
+    J5[3, :, 1:] = D[k[:, 1:], k[:, :-1]]
+    J5[4, :, :-1] = D[k[:, :-1], k[:, 1:]]
+    got = phi_line_sweep(J5, x0.copy().reshape(m, m), b.reshape(m, m)).ravel()
+    assert np.max(np.abs(got - sweeps.relax('phi', x0, b))) < 1e-12 * np.max(np.abs(got))
