@@ -443,7 +443,7 @@ class MehlNode(Node):
             if self._last_ns is not None and ns <= self._last_ns:
                 msg = f'stamp {ns} ns does not follow the previous sample ({self._last_ns} ns)'
                 raise HipMehlError(msg)
-            result = self.solver.step(load=N_ref, omega=omega, dt=dt)
+            result = self.solver.step(load=N_ref, omega=omega, dt=dt, after_gap=dropout)
         except (HipMehlError, SolverError) as exc:
             self._answer_error(ns, f'{type(exc).__name__}: {exc}', start, N_ref, omega, dt)
             return

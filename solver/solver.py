@@ -226,14 +226,15 @@ class Solver:
         dt: float,
         load: ArrayLike | None = None,
         eccentricity: ArrayLike | None = None,
+        after_gap: bool = False,
     ) -> StepResult:
         """Solve one time step (one sample).
 
         With ``Parameters.substeps`` = k > 1 the interval is solved as k backward-Euler
         steps of ``dt / k``, the inputs interpolated linearly from the previous sample's
-        (held at this sample's before the first); the result is the last one's, with the
-        iterations, solves, factorisations and residual histories of all k and the wear
-        increment of the whole interval.
+        (held at this sample's before the first, and with ``after_gap``); the result is the
+        last one's, with the iterations, solves, factorisations and residual histories of
+        all k and the wear increment of the whole interval.
 
         Parameters
         ----------
@@ -245,6 +246,10 @@ class Solver:
             Inverse problem: the load on the cup, cup frame, N.
         eccentricity : (3,) array, optional
             Forward problem: the dimensionless eccentricity n.
+        after_gap : bool
+            The previous sample is not this one's predecessor (a dropout of the input
+            stream): substeps hold this sample's load and omega instead of interpolating
+            from the previous sample's.
 
         Raises
         ------
@@ -269,8 +274,8 @@ class Solver:
         s0, factor0 = self._state, self._factor
         # the sample interval in k backward-Euler steps, inputs linear in time from the
         # last sample's (held where there is none)
-        w0 = s0.last_omega if s0.last_omega.size else w
-        N0 = s0.last_load if (N is not None and s0.last_load.size) else N
+        w0 = s0.last_omega if (s0.last_omega.size and not after_gap) else w
+        N0 = s0.last_load if (N is not None and s0.last_load.size and not after_gap) else N
         n0 = s0.eccentricity
         results: list[StepResult] = []
         try:

@@ -255,6 +255,14 @@ def test_close_stops_after_the_step_in_progress(context, spinner) -> None:
 
 def test_a_dropout_restarts_the_time_step_instead_of_taking_the_gap(setup) -> None:
     node, probe, spin = setup
+    gaps: list[bool] = []
+    step = node.solver.step
+
+    def spy(**kw: Any) -> Any:
+        gaps.append(kw['after_gap'])
+        return step(**kw)
+
+    node.solver.step = spy  # type: ignore[method-assign]
     t0 = 1_000_000_000
     # a 0.2 s gap is a (long) time step; a 15 s one is a telemetry dropout (max_dt 0.25 s)
     for ns in (t0, t0 + 200_000_000, t0 + 15_200_000_000, t0 + 15_215_700_000):
@@ -267,6 +275,8 @@ def test_a_dropout_restarts_the_time_step_instead_of_taking_the_gap(setup) -> No
     status = [d.status[0] for d in probe.got['/diagnostics']]
     assert [st.level for st in status] == [b'\x00', b'\x00', b'\x01', b'\x00']
     assert 'dropout' in status[2].message and 'max_dt' in status[2].message
+    # the solver is told, so that substeps do not interpolate across the gap
+    assert gaps == [False, False, True, False]
 
 
 def _answers(context: Any, spinner: Any, node: MehlNode, stamps: list[int]) -> list[Any]:

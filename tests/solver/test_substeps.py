@@ -38,6 +38,23 @@ def test_substeps_are_backward_euler_steps_with_inputs_linear_in_time() -> None:
     assert np.array_equal(sub.state.last_omega, W[5])
 
 
+def test_after_a_gap_substeps_hold_the_samples_inputs() -> None:
+    P = Parameters(n_theta=15, n_phi=15)
+    N, W, dt = cup_frame_inputs(P)
+    sub, plain = Solver(P.replace(substeps=3)), Solver(P)
+    sub.step(load=N[0], omega=W[0], dt=dt)
+    for _ in range(3):  # held before the first sample too
+        plain.step(load=N[0], omega=W[0], dt=dt / 3)
+    # the stream resumes at sample 30: nothing is known of the inputs in between
+    got = sub.step(load=N[30], omega=W[30], dt=dt, after_gap=True)
+    for _ in range(3):
+        expected = plain.step(load=N[30], omega=W[30], dt=dt / 3)
+    assert np.array_equal(got.eccentricity, expected.eccentricity)
+    assert np.array_equal(got.total_pressure, expected.total_pressure)
+    # and the next sample interpolates from this one again
+    assert np.array_equal(sub.state.last_load, N[30])
+
+
 def _volume(s: Solver, wear: np.ndarray) -> float:
     from solver.reynolds import volume
 
