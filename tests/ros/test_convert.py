@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 from hip_mehl_msgs.msg import PressureGrid, State, Wear
@@ -57,7 +59,7 @@ def test_pressure_grid_round_trip_live_and_bag(result) -> None:
     raw = serialize_message(m)
     assert cdr_stamp_ns(raw) == 42
     # the rosbags definition (registered from the same .msg) reads the rclpy bytes
-    bag = typestore().deserialize_cdr(raw, 'hip_mehl_msgs/msg/PressureGrid')
+    bag: Any = typestore().deserialize_cdr(raw, 'hip_mehl_msgs/msg/PressureGrid')
     assert np.array_equal(convert.pressure_fields(bag)['film_thickness'], r.film)
     assert bag.theta_max == pytest.approx(np.pi) and bag.n_phi == 11
     assert np.array_equal(
@@ -70,10 +72,8 @@ def test_wear_and_state_messages(result) -> None:
     w = convert.wear_message(7, r, 12.5)
     assert np.array_equal(convert.wear_depth(w), r.wear_depth)
     assert w.volume == r.wear_volume and w.annual_rate == 12.5
-    assert (
-        typestore().deserialize_cdr(serialize_message(w), 'hip_mehl_msgs/msg/Wear').max_depth
-        == w.max_depth
-    )
+    decoded: Any = typestore().deserialize_cdr(serialize_message(w), 'hip_mehl_msgs/msg/Wear')
+    assert decoded.max_depth == w.max_depth
     st = convert.state_message(
         7, load_reference=np.ones(3), omega=np.zeros(3), dt=0.01, step_time=0.2, result=r
     )

@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -93,7 +94,7 @@ def test_results_bag_opens_with_both_readers_and_carries_the_config(results) -> 
     out, _ = results
     from mcap_ros2.reader import read_ros2_messages
 
-    decoded = {}
+    decoded: dict[str, list[Any]] = {}
     for m in read_ros2_messages(str(next(out.glob('*.mcap')))):
         decoded.setdefault(m.channel.topic, []).append(m.ros_msg)
     grid = decoded['/mehl/pressure'][-1]
@@ -144,7 +145,7 @@ def _messages(path: Path, topic: str):
             yield t, reader.deserialize(raw, conn.msgtype)
 
 
-def _attr(m: object, name: str) -> object:
+def _attr(m: object, name: str) -> Any:
     return getattr(m, name)
 
 

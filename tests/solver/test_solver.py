@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -44,7 +46,8 @@ def test_state_round_trip_is_bit_identical(tmp_path, substeps: int) -> None:
     straight = Solver(P)
     for k in range(10):
         if k == 5:
-            np.savez(tmp_path / 'checkpoint.npz', **straight.state.to_arrays())
+            arrays: dict[str, Any] = straight.state.to_arrays()
+            np.savez(tmp_path / 'checkpoint.npz', **arrays)
         expected = straight.step(load=N[k], omega=W[k], dt=dt)
     with np.load(tmp_path / 'checkpoint.npz') as data:
         state = SolverState.from_arrays(dict(data))

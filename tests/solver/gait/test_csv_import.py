@@ -49,6 +49,7 @@ def test_axes_and_columns_mapping(tmp_path: Path) -> None:
     assert g.time[1] == pytest.approx(0.1)
     k = 2
     assert g.load[k] == pytest.approx([-3 * k, k, 2 * k])
+    assert g.angles is not None
     assert g.angles[k, 0] == pytest.approx(np.radians(10 * np.sin(k)))
 
 
