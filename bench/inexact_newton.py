@@ -99,10 +99,10 @@ class Counts:
     """What a method spent over a run."""
 
     cycles: int = 0
-    """Preconditioner applications (V-cycles) of the multigrid method."""
+    """Preconditioner applications (V-cycles, or ILU(0) solves)."""
     iterations: int = 0
-    """GMRES iterations of the multigrid method (scipy's GMRES applies the preconditioner
-    once more per solve, and once per restart)."""
+    """GMRES iterations (scipy's GMRES applies the preconditioner once more per solve, and
+    once per restart)."""
     solves: int = 0
     """Linear solves (one per right-hand side)."""
     fallbacks: int = 0
