@@ -222,14 +222,10 @@ class _ILU0(_Krylov):
     """The ILU(0) of the current Jacobian as the preconditioner."""
 
     def __init__(self, prob: StepProblem, p: Array, st: LocalState, counts: Counts) -> None:
-        from solver.reynolds import _geometry, _jacobian
+        from solver.reynolds import jacobian_stencil
 
-        grid, c, dd = prob.grid, st.coeffs, st.d_dp
-        m, n = grid.theta.size - 2, grid.phi.size - 2
-        J5 = np.empty((5, m, n))
-        geometry = _geometry(grid, prob.R, prob.dt)
-        _jacobian(*geometry, c.f, dd.f, dd.u_theta, dd.u_phi, dd.u_t, p, J5)
-        J5[1, 0, :] = J5[2, -1, :] = J5[3, :, 0] = J5[4, :, -1] = 0.0  # rim couplings
+        J5 = jacobian_stencil(prob.grid, prob.R, prob.dt, st, p)
+        m, n = J5.shape[1:]
         d = _ilu0_pivots(J5)
 
         def apply(r: Array) -> Array:

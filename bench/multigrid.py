@@ -242,7 +242,7 @@ def _median_ms(f: Callable[[], object], repeat: int = 30) -> float:
 def costs(n: int, step: int) -> list[str]:
     """The cost table's rows (component, median ms) at one gait step."""
     from bench.gait_steps import frozen, gait_steps
-    from solver.reynolds import _geometry, _jacobian, residual_d_dn
+    from solver.reynolds import jacobian_stencil, residual_d_dn
 
     (g,) = gait_steps(n, [step])
     s, prob, p, e = g.solver, g.problem, g.result.pressure, g.result.eccentricity
@@ -254,10 +254,7 @@ def costs(n: int, step: int) -> list[str]:
     rows, cols = np.arange(m * m), np.lexsort((i, j))
     b = np.random.default_rng(0).standard_normal(m * m)
     x = np.zeros(m * m)
-    c, d = st.coeffs, st.d_dp
-    J5 = np.empty((5, m, m))
-    _jacobian(*_geometry(s.grid, prob.R, prob.dt), c.f, d.f, d.u_theta, d.u_phi, d.u_t, p, J5)
-    J5[1, 0, :] = J5[2, -1, :] = J5[3, :, 0] = J5[4, :, -1] = 0.0
+    J5 = jacobian_stencil(s.grid, prob.R, prob.dt, st, p)
     X, B = np.zeros((m, m)), b.reshape(m, m)
     P1 = interpolation(n, (n + 1) // 2)
     P = sp.csr_matrix(sp.kron(P1, P1))

@@ -40,14 +40,22 @@ def residual(
     return out.ravel()
 
 
+def jacobian_stencil(grid: Grid, R: float, dt: float, state: LocalState, p: Array) -> Array:
+    """The analytic Jacobian (36) as a 5-point stencil, (5, nt-2, np-2): the centre, theta-,
+    theta+, phi-, phi+ coupling of each interior row; couplings to rim nodes are 0."""
+    c, d = state.coeffs, state.d_dp
+    J = np.empty((5, grid.theta.size - 2, grid.phi.size - 2))
+    _jacobian(*_geometry(grid, R, dt), c.f, d.f, d.u_theta, d.u_phi, d.u_t, p, J)
+    J[1, 0, :] = J[2, -1, :] = J[3, :, 0] = J[4, :, -1] = 0.0
+    return J
+
+
 def jacobian_data(grid: Grid, R: float, dt: float, state: LocalState, p: Array) -> Array:
     """Values of the analytic Jacobian (36) on the pattern of :func:`solver.grid.make_grid`.
 
     Returned in the pattern's order: centre, theta-, theta+, phi-, phi+ blocks.
     """
-    c, d = state.coeffs, state.d_dp
-    J = np.empty((5, grid.theta.size - 2, grid.phi.size - 2))
-    _jacobian(*_geometry(grid, R, dt), c.f, d.f, d.u_theta, d.u_phi, d.u_t, p, J)
+    J = jacobian_stencil(grid, R, dt, state, p)
     return np.concatenate(
         [
             J[0].ravel(),
