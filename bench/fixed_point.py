@@ -172,13 +172,9 @@ def trajectory(n: int, cycles: int, lcp: bool, tol_N: float = 1e-5) -> Trajector
     the separated start. With ``lcp`` every step's (38) answer (default algorithm, ``tol_N``)
     is carried on to the complementarity solution with the same load (:func:`complementarity`
     with ``N_ref``), and that is the state the next step starts from."""
-    from unittest import mock
-
-    import solver.solver
-    from bench.gait_steps import SAMPLES_PER_CYCLE
-    from solver import Parameters, Solver
+    from bench.gait_steps import SAMPLES_PER_CYCLE, play
+    from solver import Parameters
     from solver.coupled import solve_coupled
-    from solver.gait import cup_frame_inputs
     from solver.newton import Solution
 
     updates = 0
@@ -193,30 +189,25 @@ def trajectory(n: int, cycles: int, lcp: bool, tol_N: float = 1e-5) -> Trajector
         return Solution(c.p, c.n, c.state, sol.history, sol.factor)
 
     P = Parameters(n_theta=n, n_phi=n, tol_N=tol_N)
-    N, W, dt = cup_frame_inputs(P, samples_per_cycle=SAMPLES_PER_CYCLE, cycles=cycles)
-    s = Solver(P)
-    e, p_max, h_min, wear = [], [], [], []
-    with mock.patch.object(
-        solver.solver, 'solve_coupled', complementary_step if lcp else solve_coupled
-    ):
-        for k in range(len(N)):
-            r = s.step(load=N[k], omega=W[k], dt=dt)
-            e.append(r.eccentricity)
-            p_max.append(r.p_max)
-            h_min.append(r.h_min)
-            wear.append(r.wear_volume)
-    V = np.array(wear)[SAMPLES_PER_CYCLE - 1 :: SAMPLES_PER_CYCLE]
+    results = play(P, cycles * SAMPLES_PER_CYCLE, solve=complementary_step if lcp else None)
+    V = np.array([r.wear_volume for r in results])[SAMPLES_PER_CYCLE - 1 :: SAMPLES_PER_CYCLE]
     return Trajectory(
-        np.array(e), np.array(p_max), np.array(h_min), np.diff(V, prepend=0.0), updates
+        np.array([r.eccentricity for r in results]),
+        np.array([r.p_max for r in results]),
+        np.array([r.h_min for r in results]),
+        np.diff(V, prepend=0.0),
+        updates,
     )
 
 
 def cycle_rows(n: int, cycles: int) -> list[str]:
     """One table row per cycle: the complementarity trajectory against the (38) one."""
     a, b = trajectory(n, cycles, lcp=False), trajectory(n, cycles, lcp=True)
+    from bench.gait_steps import SAMPLES_PER_CYCLE
+
     rows = []
     for c in range(cycles):
-        k = slice(70 * c, 70 * (c + 1))
+        k = slice(SAMPLES_PER_CYCLE * c, SAMPLES_PER_CYCLE * (c + 1))
         de = np.linalg.norm(b.eccentricity[k] - a.eccentricity[k], axis=1)
         de = de / np.linalg.norm(a.eccentricity[k], axis=1)
         dp = np.abs(b.p_max[k] / a.p_max[k] - 1)

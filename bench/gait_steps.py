@@ -6,13 +6,15 @@ from collections.abc import Iterator
 from typing import TYPE_CHECKING, NamedTuple
 
 if TYPE_CHECKING:
+    from collections.abc import Callable
+
     import numpy as np
     import scipy.sparse as sp
     from numpy.typing import NDArray
 
-    from solver import Solver, StepResult
+    from solver import Parameters, Solver, StepResult
     from solver.film import LocalState
-    from solver.newton import StepProblem
+    from solver.newton import Solution, StepProblem
 
 SAMPLES_PER_CYCLE = 70
 
@@ -48,6 +50,31 @@ def gait_steps(n: int, steps: list[int], warm_cycles: int = 0) -> Iterator[GaitS
                 P, s.grid, before.wear_depth, before.rho_h, before.eccentricity, W[k], dt
             )
             yield GaitStep(k - start, s, prob, r)
+
+
+def play(
+    P: Parameters,
+    steps: int,
+    start: int = 0,
+    solve: Callable[..., Solution] | None = None,
+) -> list[StepResult]:
+    """The results of subject01 steps ``start`` to ``start + steps - 1`` (70 per cycle) with
+    parameters ``P``, from the separated start. The ``start`` steps before them run with the
+    default algorithm; in the others ``solve``, when given, stands in for
+    :func:`solver.coupled.solve_coupled` (same arguments, a :class:`Solution` back)."""
+    from unittest import mock
+
+    import solver.solver
+    from solver import Solver
+    from solver.gait import cup_frame_inputs
+
+    cycles = -(-(start + steps) // SAMPLES_PER_CYCLE)
+    N, W, dt = cup_frame_inputs(P, samples_per_cycle=SAMPLES_PER_CYCLE, cycles=cycles)
+    s = Solver(P)
+    for k in range(start):
+        s.step(load=N[k], omega=W[k], dt=dt)
+    with mock.patch.object(solver.solver, 'solve_coupled', solve or solver.solver.solve_coupled):
+        return [s.step(load=N[k], omega=W[k], dt=dt) for k in range(start, start + steps)]
 
 
 class FrozenStep(NamedTuple):

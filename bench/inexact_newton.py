@@ -345,13 +345,8 @@ class Run(NamedTuple):
 def play(n: int, steps: int, warm_cycles: int = 0, method: Method | None = None) -> Run:
     """``steps`` subject01 steps on ``n x n`` nodes (tol_N = 1e-3) after ``warm_cycles`` cycles
     of the default algorithm; with the default algorithm or with ``method``."""
-    from unittest import mock
-
-    import solver.solver
-    from bench.gait_steps import SAMPLES_PER_CYCLE
-    from solver import Parameters, Solver
-    from solver.coupled import solve_coupled
-    from solver.gait import cup_frame_inputs
+    from bench import gait_steps
+    from solver import Parameters
     from solver.newton import History, solve_nested
 
     counts = Counts()
@@ -376,25 +371,16 @@ def play(n: int, steps: int, warm_cycles: int = 0, method: Method | None = None)
         return solve_nested(prob, N_ref, trials, p0, hist)
 
     P = Parameters(n_theta=n, n_phi=n, tol_N=1e-3)
-    start = SAMPLES_PER_CYCLE * warm_cycles
-    N, W, dt = cup_frame_inputs(
-        P, samples_per_cycle=SAMPLES_PER_CYCLE, cycles=-(-(start + steps) // SAMPLES_PER_CYCLE)
+    start = gait_steps.SAMPLES_PER_CYCLE * warm_cycles
+    results = gait_steps.play(P, steps, start, None if method is None else step)
+    return Run(
+        np.array([r.eccentricity for r in results]),
+        np.array([r.p_max for r in results]),
+        sum(r.wear_volume_increment for r in results),
+        sum(r.iterations for r in results) / steps,
+        sum(r.factorizations for r in results) / steps,
+        counts,
     )
-    s = Solver(P)
-    for k in range(start):
-        s.step(load=N[k], omega=W[k], dt=dt)
-    e, p_max, wear, updates, lus = [], [], 0.0, 0, 0
-    with mock.patch.object(
-        solver.solver, 'solve_coupled', solve_coupled if method is None else step
-    ):
-        for k in range(start, start + steps):
-            r = s.step(load=N[k], omega=W[k], dt=dt)
-            e.append(r.eccentricity)
-            p_max.append(r.p_max)
-            wear += r.wear_volume_increment
-            updates += r.iterations
-            lus += r.factorizations
-    return Run(np.array(e), np.array(p_max), wear, updates / steps, lus / steps, counts)
 
 
 def row(spec: str, r: Run, default: Run) -> str:
