@@ -36,14 +36,19 @@ GRF_THRESHOLD = 20.0
 """Vertical ground force that marks heel strike, N."""
 
 
+BUNDLED_DATA_DIR = Path(__file__).resolve().parent / 'data' / 'opensim'
+"""The OpenSim files shipped with the package (CC BY 3.0, ``PROVENANCE.md`` beside them)."""
+
+
 def default_data_dir() -> Path:
-    """``shared/data/opensim`` beside the checkout, or ``$HIP_MEHL_DATA``."""
+    """``$HIP_MEHL_DATA`` when set, else the OpenSim files shipped in the package
+    (:data:`BUNDLED_DATA_DIR`)."""
     import os
 
     env = os.environ.get('HIP_MEHL_DATA')
     if env:
         return Path(env)
-    return Path(__file__).resolve().parents[3] / 'shared' / 'data' / 'opensim'
+    return BUNDLED_DATA_DIR
 
 
 @dataclass(frozen=True)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -108,3 +110,22 @@ def test_left_side_and_errors() -> None:
         make_cycle('walk')
     with pytest.raises(InputError, match='no "endheader" line'):
         read_storage(default_data_dir() / 'PROVENANCE.md')
+
+
+def test_the_default_data_ships_inside_the_repository(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A user's clone has no ``../shared``: the default data dir lies in the package, holds
+    every file the sources read, and keeps the licence beside them."""
+    monkeypatch.delenv('HIP_MEHL_DATA', raising=False)
+    root = Path(__file__).resolve().parents[3]
+    data = default_data_dir()
+    assert data.resolve().is_relative_to(root)
+    for name in (
+        'subject01_walk1_grf.mot',
+        'subject01_walk1_ik.mot',
+        'subject01_walk1_joint_reaction.sto',
+        'normal_gait_cycle.mot',
+    ):
+        assert (data / name).is_file(), name
+    assert 'CC BY 3.0' in (data / 'PROVENANCE.md').read_text()
+    monkeypatch.setenv('HIP_MEHL_DATA', '/elsewhere/opensim')
+    assert default_data_dir() == Path('/elsewhere/opensim')
