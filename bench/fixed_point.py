@@ -188,7 +188,7 @@ def trajectory(n: int, cycles: int, lcp: bool, tol_N: float = 1e-5) -> Trajector
         updates += c.updates
         return Solution(c.p, c.n, c.state, sol.history, sol.factor)
 
-    P = Parameters(n_theta=n, n_phi=n, tol_N=tol_N)
+    P = Parameters(n_theta=n, n_phi=n, tol_N=tol_N, start='separated')
     results = play(P, cycles * SAMPLES_PER_CYCLE, solve=complementary_step if lcp else None)
     V = np.array([r.wear_volume for r in results])[SAMPLES_PER_CYCLE - 1 :: SAMPLES_PER_CYCLE]
     return Trajectory(

@@ -37,7 +37,7 @@ def gait_steps(n: int, steps: list[int], warm_cycles: int = 0) -> Iterator[GaitS
     from solver.gait import cup_frame_inputs
     from solver.newton import StepProblem
 
-    P = Parameters(n_theta=n, n_phi=n, tol_N=1e-3)
+    P = Parameters(n_theta=n, n_phi=n, tol_N=1e-3, start='separated')
     start = SAMPLES_PER_CYCLE * warm_cycles
     cycles = -(-(start + max(steps) + 1) // SAMPLES_PER_CYCLE)
     N, W, dt = cup_frame_inputs(P, samples_per_cycle=SAMPLES_PER_CYCLE, cycles=cycles)

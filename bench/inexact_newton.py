@@ -370,7 +370,7 @@ def play(n: int, steps: int, warm_cycles: int = 0, method: Method | None = None)
         counts.fallbacks += 1
         return solve_nested(prob, N_ref, trials, p0, hist)
 
-    P = Parameters(n_theta=n, n_phi=n, tol_N=1e-3)
+    P = Parameters(n_theta=n, n_phi=n, tol_N=1e-3, start='separated')
     start = gait_steps.SAMPLES_PER_CYCLE * warm_cycles
     results = gait_steps.play(P, steps, start, None if method is None else step)
     return Run(

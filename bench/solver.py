@@ -45,7 +45,7 @@ def worker(
     from solver.gait import cup_frame_inputs
     from solver.reynolds import volume
 
-    P = Parameters(n_theta=n, n_phi=n, algorithm=algorithm, tol_N=tol_N)
+    P = Parameters(n_theta=n, n_phi=n, algorithm=algorithm, tol_N=tol_N, start='separated')
     start = warm_cycles * SAMPLES_PER_CYCLE
     N, W, dt = cup_frame_inputs(
         P, samples_per_cycle=SAMPLES_PER_CYCLE, cycles=-(-(start + steps) // SAMPLES_PER_CYCLE)

@@ -63,7 +63,7 @@ def run(n: int, samples_per_cycle: int, warm_cycles: int, substeps: int = 1) -> 
     from solver.gait import cup_frame_inputs
     from solver.reynolds import volume
 
-    P = Parameters(n_theta=n, n_phi=n, tol_N=1e-3, substeps=substeps)
+    P = Parameters(n_theta=n, n_phi=n, tol_N=1e-3, substeps=substeps, start='separated')
     N, W, dt = cup_frame_inputs(P, samples_per_cycle=samples_per_cycle, cycles=warm_cycles + 1)
     s = Solver(P)
     R = P.cup_radius

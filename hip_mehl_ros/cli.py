@@ -18,13 +18,36 @@ DRAIN_S = 0.5
 """Spin this long (s) after a live node stops, so that a recorder takes the last answers."""
 
 
-def _grid(text: str) -> tuple[int, int]:
+GRID_HELP = (
+    'n_theta x n_phi nodes, rim included, uniform (41x41) or graded into the loaded band '
+    '(41x41:graded=3, spacing 3x finer in the band than far outside it)'
+)
+
+
+def parse_grid(text: str) -> dict[str, Any]:
+    """``NxM`` or ``NxM:graded=R`` as solver parameters (n_theta, n_phi, grid_grading)."""
+    allowed = 'NxM (e.g. 41x41) or NxM:graded=R (e.g. 41x41:graded=3, 1 <= R <= 20)'
+    size, _, grading = text.strip().lower().partition(':')
     try:
-        a, b = (int(x) for x in text.lower().split('x'))
+        a, b = (int(x) for x in size.split('x'))
     except ValueError:
-        msg = f'grid must look like 100x100, got {text!r}'
+        msg = f'grid {text!r}: the size must look like {allowed}'
         raise argparse.ArgumentTypeError(msg) from None
-    return a, b
+    if a < 5 or b < 5:
+        msg = f'grid {text!r}: at least 5 nodes a side (rim included)'
+        raise argparse.ArgumentTypeError(msg)
+    out: dict[str, Any] = {'n_theta': a, 'n_phi': b, 'grid_grading': 1.0}
+    if grading:
+        key, _, value = grading.partition('=')
+        try:
+            ratio = float(value)
+        except ValueError:
+            ratio = float('nan')
+        if key != 'graded' or not 1.0 <= ratio <= 20.0:
+            msg = f'grid {text!r}: after the size, allowed is :graded=R with 1 <= R <= 20'
+            raise argparse.ArgumentTypeError(msg)
+        out['grid_grading'] = ratio
+    return out
 
 
 def _params(values: list[str]) -> dict[str, Any]:
@@ -78,7 +101,7 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument(
         '--out', type=Path, default=None, help='results dir (default results/<bag>-<time>)'
     )
-    rp.add_argument('--grid', type=_grid, default=None, help='n_theta x n_phi, e.g. 100x100')
+    rp.add_argument('--grid', type=parse_grid, default=None, help=GRID_HELP)
     rp.add_argument('--algorithm', choices=ALGORITHMS, default=None)
     rp.add_argument(
         '--param',
@@ -90,6 +113,7 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument('--quiet', action='store_true', help='no progress lines')
 
     nd = sub.add_parser('node', help='run the node alone, for live data')
+    nd.add_argument('--grid', type=parse_grid, default=None, help=GRID_HELP)
     nd.add_argument('--param', action='append', default=[], metavar='NAME=VALUE')
     nd.add_argument('--record', type=Path, default=None, help='also record inputs and outputs here')
     nd.add_argument(
@@ -152,7 +176,7 @@ def _run(args: argparse.Namespace) -> int:
 
         overrides = _params(args.param)
         if args.grid:
-            overrides['n_theta'], overrides['n_phi'] = args.grid
+            overrides.update(args.grid)
         if args.algorithm:
             overrides['algorithm'] = args.algorithm
         interruptible()
@@ -231,6 +255,8 @@ def _node(args: argparse.Namespace) -> int:
     interruptible()
     with ros_session() as (context, nodes):
         params = _params(args.param)
+        if args.grid:
+            params.update(args.grid)
         if args.checkpoint is not None:
             params['checkpoint'] = str(args.checkpoint)
         overrides = [Parameter(k, value=v) for k, v in params.items()]

@@ -41,6 +41,11 @@ from solver import ParameterError, Parameters, Solver, SolverError, hip_to_cup
 READ_ONLY = (
     'n_theta',
     'n_phi',
+    'grid_grading',
+    'band_theta_lo',
+    'band_theta_hi',
+    'band_phi_lo',
+    'band_phi_hi',
     'start',
     'qos_depth',
     'wrench_topic',
@@ -276,7 +281,8 @@ class MehlNode(Node):
     def _resume(self, cp: checkpoint.Checkpoint) -> None:
         """Continue from a checkpoint written with the same solver parameters."""
         mine = self.solver.parameters.to_dict()
-        theirs = cp.config.get('solver', {})
+        # a field that an older version did not have was at today's default then
+        theirs = {**Parameters().to_dict(), **cp.config.get('solver', {})}
         differ = [
             f'{k} = {theirs.get(k)!r} (node: {v!r})' for k, v in mine.items() if theirs.get(k) != v
         ]

@@ -43,20 +43,26 @@ class ReplaySummary:
     annual_rate: float
     """mm^3/year from the wear per cycle over the whole replay (eq. (44))."""
     last_cycle_rate: float
-    """mm^3/year from the wear of the last full cycle (the last /mehl/wear projection). Over
-    several cycles from the separated start this is the one to read: the first cycles are a
-    squeeze-film transient (README, "Wear over many cycles")."""
+    """mm^3/year from the wear of the last full cycle (the last /mehl/wear projection). The
+    first cycle from rest wears several times more than the cycles of continuous walking
+    after it (docs/physics.md, "Wear over many cycles")."""
     sample_period: float
     """Median spacing of the input samples, s."""
     substeps: int
     """Backward-Euler steps per sample (``Parameters.substeps``): the wear depends on the
-    step (README, "Wear and the time step")."""
+    step (docs/physics.md, "Wear and the time step")."""
     wall_time: float
+    start: str = 'dry'
+    """``Parameters.start`` of the run: ``dry`` is from rest (film drained under load)."""
+    grid: str = ''
+    """The grid, as ``Parameters.grid_description``."""
 
     def text(self) -> str:
         return '\n'.join(
             [
                 f'results:            {self.out}',
+                f'start:              {_START_TEXT.get(self.start, self.start)}',
+                f'grid:               {self.grid}',
                 f'steps:              {self.steps} ({self.failed} failed)',
                 f'p_max:              {self.p_max / 1e6:.3f} MPa at t = {self.p_max_time:.4f} s',
                 f'h_min:              {self.h_min * 1e9:.2f} nm',
@@ -72,6 +78,12 @@ class ReplaySummary:
                 f'({self.wall_time / max(self.steps, 1):.3f} s/step)',
             ]
         )
+
+
+_START_TEXT = {
+    'dry': 'dry (from rest: the film drained under the first load)',
+    'separated': 'separated (centred head: a squeeze film carries the first load)',
+}
 
 
 def default_out(bag: Path) -> Path:
@@ -248,4 +260,6 @@ def _summary(
         ),
         substeps=int(node.solver.parameters.substeps),
         wall_time=wall,
+        start=str(node.solver.parameters.start),
+        grid=node.solver.parameters.grid_description,
     )

@@ -4,6 +4,12 @@
 the hemisphere y >= 0 and its four edges are the rim (held at p_0). Arrays on the grid have
 shape ``(n_theta, n_phi)``, index ``[i, j]`` = ``(theta_i, phi_j)``; the unknowns are the
 interior nodes in row-major order.
+
+The node angles may be spaced unevenly (:func:`graded_nodes`): the finite volumes of
+:mod:`solver.reynolds` are built from the face spacings ``theta_{i+1} - theta_i`` and the
+control widths ``(theta_{i+1} - theta_{i-1}) / 2``, and the uniform grid of the paper is
+the special case of equal spacings (stored as the one spacing, so that it is the same
+arithmetic to the bit).
 """
 
 from __future__ import annotations
@@ -27,7 +33,18 @@ class Grid:
     phi: Array
     """(n_phi,) node angles, rad."""
     d_theta: float
+    """Smallest spacing in theta, rad (the spacing of a uniform grid)."""
     d_phi: float
+    """Smallest spacing in phi, rad."""
+    theta_face_width: Array
+    """(n_theta - 1,) theta_{i+1} - theta_i, rad."""
+    theta_cell_width: Array
+    """(n_theta,) control widths (theta_{i+1} - theta_{i-1}) / 2, rad (half cells at the
+    rim)."""
+    phi_face_width: Array
+    """(n_phi - 1,) phi_{j+1} - phi_j, rad."""
+    phi_cell_width: Array
+    """(n_phi,) control widths in phi, rad."""
     r_hat: Array
     """(3, n_theta, n_phi) radial unit vectors, eq. (16)."""
     e_theta: Array
@@ -71,19 +88,86 @@ class Grid:
     def n_unknowns(self) -> int:
         return (self.theta.size - 2) * (self.phi.size - 2)
 
+    @property
+    def uniform(self) -> bool:
+        """True for the paper's evenly spaced grid."""
+        return bool(
+            np.all(self.theta_face_width == self.d_theta)
+            and np.all(self.phi_face_width == self.d_phi)
+        )
 
-def make_grid(n_theta: int, n_phi: int) -> Grid:
-    """Build the grid of ``n_theta x n_phi`` nodes (rim included) and its pattern."""
-    theta = np.linspace(0.0, np.pi, n_theta)
-    phi = np.linspace(0.0, np.pi, n_phi)
+
+def _widths(x: Array | None, n: int) -> tuple[Array, Array, Array]:
+    """Nodes, face spacings and control widths of one direction: evenly spaced over
+    [0, pi] when ``x`` is None (each spacing the one float ``x[1] - x[0]``)."""
+    if x is None:
+        x = np.linspace(0.0, np.pi, n)
+        face = np.full(n - 1, x[1] - x[0])
+        cell = np.full(n, x[1] - x[0])
+    else:
+        face = np.diff(x)
+        cell = np.empty(n)
+        cell[1:-1] = 0.5 * (x[2:] - x[:-2])
+    cell[[0, -1]] = 0.5 * face[[0, -1]]
+    return x, face, cell
+
+
+def check_nodes(name: str, x: Array) -> None:
+    """Raise ``ValueError`` unless ``x`` is a node set of one direction: at least 5 finite,
+    strictly increasing angles from 0 to pi."""
+    if x.ndim != 1 or x.size < 5:
+        msg = f'{name} nodes: need a 1-d array of at least 5 angles, got shape {x.shape}'
+        raise ValueError(msg)
+    if not np.all(np.isfinite(x)) or x[0] != 0.0 or x[-1] != np.pi:
+        msg = f'{name} nodes must be finite and run from 0 to pi, got {x[0]!r} .. {x[-1]!r}'
+        raise ValueError(msg)
+    if np.any(np.diff(x) <= 0.0):
+        k = int(np.argmin(np.diff(x)))
+        msg = f'{name} nodes must increase strictly: node {k + 1} is not above node {k}'
+        raise ValueError(msg)
+
+
+def graded_nodes(n: int, ratio: float, lo: float, hi: float, width: float = 0.3) -> Array:
+    """``n`` angles over [0, pi], spaced ``ratio`` times closer inside the band [lo, hi]
+    than outside it.
+
+    The nodes equidistribute the density ``m(x) = 1/ratio + (1 - 1/ratio) S(x)``, where
+    ``S = (tanh((x - lo)/width) - tanh((x - hi)/width)) / 2`` is the band smoothed over
+    ``width`` rad: the spacing is about ``ratio`` times larger far outside the band than
+    inside, and it varies smoothly, so that the finite volumes keep their second order.
+    ``ratio = 1`` is the uniform grid.
+    """
+    if ratio == 1.0:
+        return np.linspace(0.0, np.pi, n)
+    x = np.linspace(0.0, np.pi, 20001)
+    S = 0.5 * (np.tanh((x - lo) / width) - np.tanh((x - hi) / width))
+    m = 1.0 / ratio + (1.0 - 1.0 / ratio) * S
+    M = np.concatenate([[0.0], np.cumsum(0.5 * (m[1:] + m[:-1]) * np.diff(x))])
+    nodes = np.interp(np.linspace(0.0, M[-1], n), M, x)
+    nodes[0], nodes[-1] = 0.0, np.pi
+    return nodes
+
+
+def make_grid(
+    n_theta: int, n_phi: int, theta: Array | None = None, phi: Array | None = None
+) -> Grid:
+    """Build the grid of ``n_theta x n_phi`` nodes (rim included) and its pattern.
+
+    ``theta`` and ``phi``, when given, are the node angles ((n_theta,) and (n_phi,), rad,
+    from 0 to pi, strictly increasing, e.g. :func:`graded_nodes`); evenly spaced otherwise.
+    """
+    for name, x, n in (('theta', theta, n_theta), ('phi', phi, n_phi)):
+        if x is not None:
+            check_nodes(name, np.asarray(x, dtype=float))
+            if len(x) != n:
+                msg = f'{name}: {len(x)} nodes given for a grid of {n}'
+                raise ValueError(msg)
+    theta, t_face, t_cell = _widths(None if theta is None else np.asarray(theta, float), n_theta)
+    phi, p_face, p_cell = _widths(None if phi is None else np.asarray(phi, float), n_phi)
     T, P = np.meshgrid(theta, phi, indexing='ij')
     r_hat = np.stack([np.sin(T) * np.cos(P), np.sin(T) * np.sin(P), np.cos(T)])
     e_theta = np.stack([np.cos(T) * np.cos(P), np.cos(T) * np.sin(P), -np.sin(T)])
     e_phi = np.stack([-np.sin(P), np.cos(P), np.zeros_like(P)])
-    w_t = np.full(n_theta, theta[1] - theta[0])
-    w_t[[0, -1]] *= 0.5
-    w_p = np.full(n_phi, phi[1] - phi[0])
-    w_p[[0, -1]] *= 0.5
     interior = np.zeros((n_theta, n_phi), dtype=bool)
     interior[1:-1, 1:-1] = True
     rows, cols = _five_point_pattern(n_theta - 2, n_phi - 2)
@@ -94,14 +178,18 @@ def make_grid(n_theta: int, n_phi: int) -> Grid:
     return Grid(
         theta=theta,
         phi=phi,
-        d_theta=float(theta[1] - theta[0]),
-        d_phi=float(phi[1] - phi[0]),
+        d_theta=float(t_face.min()),
+        d_phi=float(p_face.min()),
+        theta_face_width=t_face,
+        theta_cell_width=t_cell,
+        phi_face_width=p_face,
+        phi_cell_width=p_cell,
         r_hat=r_hat,
         e_theta=e_theta,
         e_phi=e_phi,
         sin_theta=np.sin(theta)[:, None],
         sin_theta_face=np.sin(0.5 * (theta[1:] + theta[:-1]))[:, None],
-        weights=np.outer(w_t, w_p),
+        weights=np.outer(t_cell, p_cell),
         interior=interior,
         rows=rows,
         cols=cols,

@@ -12,9 +12,11 @@ ALGORITHMS = ('coupled', 'reference')
 """``coupled``: one Newton on pressure and eccentricity (load rows bordered onto the Reynolds
 Jacobian). ``reference``: the paper's nested Newton of section 2.4, eqs. (38)-(43)."""
 
-STARTS = ('separated', 'dry')
-"""``separated``: the head starts centred and the squeeze film carries the first load (the
-paper's run). ``dry``: the first trial eccentricity is the dry-contact position."""
+STARTS = ('dry', 'separated')
+"""``dry`` (the default): the joint starts from rest, its film drained under the first load,
+the head at the dry-contact position of that load. ``separated``: the head starts centred
+and a squeeze film carries the first load (the paper's run; a centred head under several
+times body weight is not a state a joint can be in, so it is an option only)."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -30,6 +32,21 @@ class Parameters:
     """Grid nodes in theta, rim included (-)."""
     n_phi: int = 100
     """Grid nodes in phi, rim included (-)."""
+    grid_grading: float = 1.0
+    """Node spacing far outside the loaded band over the spacing inside it (-): 1 is the
+    paper's uniform grid; above 1 the nodes crowd into the band (``band_*``, rad), with a
+    spacing that varies smoothly (:func:`solver.grid.graded_nodes`)."""
+    band_theta_lo: float = 0.2
+    """Lower theta edge of the loaded band (rad). The default band holds the load track
+    and the worn zone of walking with the cup at Table 1's inclination and anteversion
+    (subject01: load directions theta 0.97-1.74, phi 0.81-1.95 rad; 99 % of the wear of
+    the periodic state at theta 0.31-1.88, phi 0-2.2 rad; docs/physics.md)."""
+    band_theta_hi: float = 2.0
+    """Upper theta edge of the loaded band (rad)."""
+    band_phi_lo: float = -0.5
+    """Lower phi edge of the loaded band (rad; below 0: dense up to the phi = 0 rim)."""
+    band_phi_hi: float = 2.3
+    """Upper phi edge of the loaded band (rad)."""
     head_radius: float = 14e-3
     """Femoral head radius r (m)."""
     clearance: float = 100e-6
@@ -91,8 +108,9 @@ class Parameters:
     and the time step"); 1 is one step per sample, as in the paper."""
     algorithm: str = 'coupled'
     """``'coupled'`` or ``'reference'`` (the paper's nested Newton)."""
-    start: str = 'separated'
-    """Initial state: ``'separated'`` (paper) or ``'dry'`` (dry-contact position)."""
+    start: str = 'dry'
+    """Initial state: ``'dry'`` (from rest, the film drained under load: the head at the
+    dry-contact position of the first load) or ``'separated'`` (centred head, the paper's)."""
 
     def __post_init__(self) -> None:
         for field in fields(self):
@@ -139,10 +157,30 @@ class Parameters:
             _fail('boundary_layer', self.boundary_layer, 'must be smaller than clearance')
         if self.u_r > 1:
             _fail('u_r', self.u_r, 'must lie in (0, 1]')
+        if not 1.0 <= self.grid_grading <= 20.0:
+            _fail('grid_grading', self.grid_grading, 'must lie in [1, 20] (1: uniform)')
+        for d in ('theta', 'phi'):
+            lo, hi = getattr(self, f'band_{d}_lo'), getattr(self, f'band_{d}_hi')
+            if not lo < hi:
+                _fail(f'band_{d}_hi', hi, f'must be above band_{d}_lo = {lo!r}')
+            if hi <= 0.0 or lo >= math.pi:
+                _fail(f'band_{d}_lo', lo, f'the band [{lo!r}, {hi!r}] misses (0, pi)')
         if self.algorithm not in ALGORITHMS:
             _fail('algorithm', self.algorithm, f'must be one of {ALGORITHMS}')
         if self.start not in STARTS:
             _fail('start', self.start, f'must be one of {STARTS}')
+
+    @property
+    def grid_description(self) -> str:
+        """The grid in words, e.g. ``41 x 41 uniform`` or ``41 x 41 graded 3 (band theta
+        0.2-2.0, phi -0.5-2.3 rad)``."""
+        size = f'{self.n_theta} x {self.n_phi}'
+        if self.grid_grading == 1.0:
+            return f'{size} uniform'
+        return (
+            f'{size} graded {self.grid_grading:g} (band theta {self.band_theta_lo:g}-'
+            f'{self.band_theta_hi:g}, phi {self.band_phi_lo:g}-{self.band_phi_hi:g} rad)'
+        )
 
     @property
     def cup_radius(self) -> float:

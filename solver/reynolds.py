@@ -1,20 +1,24 @@
 """Discrete spherical Reynolds equation (17), (27)-(37): residual, analytic Jacobian, loads.
 
-Conservative finite differences: the Poiseuille flux ``f dp`` is taken at cell faces with
-the face value of ``f`` the mean of its two nodes; the Couette terms are central differences
-(the same face-mean form); the squeeze term is backward Euler at fixed (theta, phi). Each
-interior node (i, j) gives
+Conservative finite volumes: the Poiseuille flux ``f dp`` is taken at cell faces with the
+face value of ``f`` the mean of its two nodes; the Couette terms are the same face-mean form
+(central differences); the squeeze term is backward Euler at fixed (theta, phi). With the
+face spacings ``Dt_{i+1/2} = theta_{i+1} - theta_i`` and the control widths
+``dt_i = (theta_{i+1} - theta_{i-1}) / 2`` (likewise ``Dp``, ``dp`` in phi), each interior
+node (i, j) gives
 
-    R_ij = sin(theta_i) [sin(theta_{i+1/2}) f_{i+1/2,j} (p_{i+1,j} - p_ij)
-                         - sin(theta_{i-1/2}) f_{i-1/2,j} (p_ij - p_{i-1,j})] / d_theta^2
-           + [f_{i,j+1/2} (p_{i,j+1} - p_ij) - f_{i,j-1/2} (p_ij - p_{i,j-1})] / d_phi^2
-           - R sin(theta_i) [(u_theta_{i+1,j} - u_theta_{i-1,j}) / (2 d_theta)
-                             + (u_phi_{i,j+1} - u_phi_{i,j-1}) / (2 d_phi)
+    R_ij = sin(theta_i) [sin(theta_{i+1/2}) f_{i+1/2,j} (p_{i+1,j} - p_ij) / Dt_{i+1/2}
+                         - sin(theta_{i-1/2}) f_{i-1/2,j} (p_ij - p_{i-1,j}) / Dt_{i-1/2}] / dt_i
+           + [f_{i,j+1/2} (p_{i,j+1} - p_ij) / Dp_{j+1/2}
+              - f_{i,j-1/2} (p_ij - p_{i,j-1}) / Dp_{j-1/2}] / dp_j
+           - R sin(theta_i) [(u_theta_{i+1,j} - u_theta_{i-1,j}) / (2 dt_i)
+                             + (u_phi_{i,j+1} - u_phi_{i,j-1}) / (2 dp_j)
                              + R sin(theta_i) (u_t,ij - u_t,ij^(n-1)) / dt]
 
-in units of kg/s (Pa x kg s/m x 1/rad^2 ...); rows are unscaled, as in eq. (31). The rows
-and their Jacobian are compiled loops over the interior nodes (numba: :func:`_rows`,
-:func:`_jacobian`), 4-6x faster than the same stencil as numpy slices.
+in units of kg/s (Pa x kg s/m x 1/rad^2 ...); rows are unscaled, as in eq. (31). On the
+uniform grid every spacing is d_theta (d_phi), which is the paper's finite-difference form.
+The rows and their Jacobian are compiled loops over the interior nodes (numba:
+:func:`_rows`, :func:`_jacobian`), 4-6x faster than the same stencil as numpy slices.
 """
 
 from __future__ import annotations
@@ -87,18 +91,22 @@ def residual_d_dn(grid: Grid, R: float, dt: float, state: LocalState, p: Array) 
 
 def _geometry(
     grid: Grid, R: float, dt: float
-) -> tuple[Array, Array, float, float, float, float, float]:
-    """The grid factors of the rows: sin(theta_i) (nt,), sin(theta_{i+1/2}) / d_theta^2
-    (nt-1,), 1 / d_phi^2, R (m), dt (s), d_theta, d_phi (rad)."""
-    return (
-        grid.sin_theta[:, 0],
-        grid.sin_theta_face[:, 0] / grid.d_theta**2,
-        1.0 / grid.d_phi**2,
-        R,
-        dt,
-        grid.d_theta,
-        grid.d_phi,
-    )
+) -> tuple[Array, Array, Array, Array, Array, float, float, Array, Array]:
+    """The grid factors of the rows: sin(theta_i) (nt,); the face coefficients of row i,
+    sin(theta_{i-1/2}) / (Dt_{i-1/2} dt_i) and sin(theta_{i+1/2}) / (Dt_{i+1/2} dt_i)
+    (nt,); those of column j in phi, 1 / (Dp_{j-1/2} dp_j) and 1 / (Dp_{j+1/2} dp_j)
+    (np,); R (m); dt (s); the control widths dt_i (nt,) and dp_j (np,), rad. The rim
+    entries are unused."""
+    sf, tf, tc = grid.sin_theta_face[:, 0], grid.theta_face_width, grid.theta_cell_width
+    pf, pc = grid.phi_face_width, grid.phi_cell_width
+    nt, n_p = tc.size, pc.size
+    a_n, a_s = np.zeros(nt), np.zeros(nt)
+    a_n[1:-1] = sf[:-1] / (tf[:-1] * tc[1:-1])
+    a_s[1:-1] = sf[1:] / (tf[1:] * tc[1:-1])
+    a_w, a_e = np.zeros(n_p), np.zeros(n_p)
+    a_w[1:-1] = 1.0 / (pf[:-1] * pc[1:-1])
+    a_e[1:-1] = 1.0 / (pf[1:] * pc[1:-1])
+    return grid.sin_theta[:, 0], a_n, a_s, a_w, a_e, R, dt, tc, pc
 
 
 _jit = numba.njit(cache=True, nogil=True)
@@ -106,41 +114,41 @@ _jit = numba.njit(cache=True, nogil=True)
 
 @_jit
 def _rows(  # type: ignore[no-untyped-def]
-    s, a_t, a_p, R, dt, d_theta, d_phi, f, u_theta, u_phi, u_t, u_t_prev, p, out
+    s, a_n, a_s, a_w, a_e, R, dt, w_t, w_p, f, u_theta, u_phi, u_t, u_t_prev, p, out
 ):
     """The rows of (27) written out in the module docstring, into ``out`` (nt-2, np-2)."""
     for i in range(1, p.shape[0] - 1):
         si = s[i]
         for j in range(1, p.shape[1] - 1):
-            q_n = a_t[i - 1] * 0.5 * (f[i, j] + f[i - 1, j]) * (p[i, j] - p[i - 1, j])
-            q_s = a_t[i] * 0.5 * (f[i + 1, j] + f[i, j]) * (p[i + 1, j] - p[i, j])
-            q_w = a_p * 0.5 * (f[i, j] + f[i, j - 1]) * (p[i, j] - p[i, j - 1])
-            q_e = a_p * 0.5 * (f[i, j + 1] + f[i, j]) * (p[i, j + 1] - p[i, j])
-            div = (u_theta[i + 1, j] - u_theta[i - 1, j]) / (2.0 * d_theta) + (
+            q_n = a_n[i] * 0.5 * (f[i, j] + f[i - 1, j]) * (p[i, j] - p[i - 1, j])
+            q_s = a_s[i] * 0.5 * (f[i + 1, j] + f[i, j]) * (p[i + 1, j] - p[i, j])
+            q_w = a_w[j] * 0.5 * (f[i, j] + f[i, j - 1]) * (p[i, j] - p[i, j - 1])
+            q_e = a_e[j] * 0.5 * (f[i, j + 1] + f[i, j]) * (p[i, j + 1] - p[i, j])
+            div = (u_theta[i + 1, j] - u_theta[i - 1, j]) / (2.0 * w_t[i]) + (
                 u_phi[i, j + 1] - u_phi[i, j - 1]
-            ) / (2.0 * d_phi)
+            ) / (2.0 * w_p[j])
             squeeze = R * si * (u_t[i, j] - u_t_prev[i, j]) / dt
             out[i - 1, j - 1] = si * (q_s - q_n) + (q_e - q_w) - R * si * (div + squeeze)
 
 
 @_jit
 def _jacobian(  # type: ignore[no-untyped-def]
-    s, a_t, a_p, R, dt, d_theta, d_phi, f, df, du_theta, du_phi, du_t, p, J
+    s, a_n, a_s, a_w, a_e, R, dt, c_t, c_p, f, df, du_theta, du_phi, du_t, p, J
 ):
     """Derivatives of :func:`_rows` with respect to the centre and the theta-, theta+,
     phi-, phi+ neighbours' pressures, into J (5, nt-2, np-2)."""
     for i in range(1, p.shape[0] - 1):
         si = s[i]
-        w_t = R * si / (2.0 * d_theta)
-        w_p = R * si / (2.0 * d_phi)
+        w_t = R * si / (2.0 * c_t[i])
         for j in range(1, p.shape[1] - 1):
+            w_p = R * si / (2.0 * c_p[j])
             centre = -R * R * si * si * du_t[i, j] / dt
             k = 0
             for ni, nj, g in (
-                (i - 1, j, si * a_t[i - 1]),
-                (i + 1, j, si * a_t[i]),
-                (i, j - 1, a_p),
-                (i, j + 1, a_p),
+                (i - 1, j, si * a_n[i]),
+                (i + 1, j, si * a_s[i]),
+                (i, j - 1, a_w[j]),
+                (i, j + 1, a_e[j]),
             ):
                 dp = p[ni, nj] - p[i, j]
                 face = 0.5 * (f[i, j] + f[ni, nj])

@@ -13,7 +13,7 @@ from solver.coupled import solve_coupled
 from solver.errors import ParameterError
 from solver.film import geometric_gap
 from solver.fluid import density
-from solver.grid import Grid, make_grid
+from solver.grid import Grid, graded_nodes, make_grid
 from solver.linear import Factorization, factorize
 from solver.newton import History, StepProblem, solve_pressure, solve_reference
 from solver.parameters import Parameters
@@ -163,7 +163,7 @@ class Solver:
 
     def __init__(self, parameters: Parameters | None = None) -> None:
         self.parameters = parameters or Parameters()
-        self.grid: Grid = make_grid(self.parameters.n_theta, self.parameters.n_phi)
+        self.grid: Grid = grid_for(self.parameters)
         self._state = self.initial_state()
         self._factor: Factorization | None = None
         """The factorisation of ``state.jacobian``, made again after a restore."""
@@ -366,6 +366,15 @@ class Solver:
             pressure_residuals=tuple(h.pressure),
             load_residuals=tuple(h.load),
         )
+
+
+def grid_for(P: Parameters) -> Grid:
+    """The grid of ``P``: uniform, or graded into the loaded band (``P.grid_grading``)."""
+    if P.grid_grading == 1.0:
+        return make_grid(P.n_theta, P.n_phi)
+    theta = graded_nodes(P.n_theta, P.grid_grading, P.band_theta_lo, P.band_theta_hi)
+    phi = graded_nodes(P.n_phi, P.grid_grading, P.band_phi_lo, P.band_phi_hi)
+    return make_grid(P.n_theta, P.n_phi, theta, phi)
 
 
 def _inputs(arrays: Mapping[str, ArrayLike], name: str) -> Array:

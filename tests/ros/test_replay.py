@@ -50,6 +50,7 @@ def test_the_summary_and_the_config_name_the_time_step(short_bag: Path, results)
     assert summary.sample_period == pytest.approx((stamps[1] - stamps[0]) / 1e9)
     assert summary.substeps == 2
     assert '2 backward-Euler step(s) each' in summary.text()
+    assert 'start:              dry (from rest' in summary.text()
     # a replay of the results bag with its recorded parameters steps the same way
     config = json.loads(bags.custom_data(out)['hip_mehl.config'])
     assert config['solver']['substeps'] == 2
@@ -87,7 +88,11 @@ def test_wear_is_monotone_and_the_summary_matches_the_bag(results) -> None:
     assert summary.last_cycle_rate == wear[-1].annual_rate > 0
     p_max = max(m.p_max for _, m in _messages(out, '/mehl/state'))
     assert summary.p_max == pytest.approx(p_max)
-    assert 0.0 < summary.full_film_fraction <= 1.0
+    states = [m for _, m in _messages(out, '/mehl/state')]
+    full = [m.regime == m.REGIME_FULL_FILM for m in states]
+    assert summary.full_film_fraction == pytest.approx(sum(full) / len(full))
+    # from rest (the default start) the first steps are in contact
+    assert not full[0] and summary.full_film_fraction < 1.0
 
 
 def test_results_bag_opens_with_both_readers_and_carries_the_config(results) -> None:

@@ -11,7 +11,10 @@ from solver import Parameters, Solver
 from solver.gait import cup_frame_inputs
 from solver.newton import History, StepProblem, solve_pressure
 
-P = Parameters(n_theta=17, n_phi=17, tol_N=1e-4)
+P = Parameters(n_theta=17, n_phi=17, tol_N=1e-4, start='separated')
+"""The paper's run (centred start): full film first, then mixed. From rest (the default
+start) the whole first cycle is mixed, and on this grid at this tolerance 9 of its 70 steps
+fall back to the nested scheme (docs/physics.md)."""
 
 
 def _run(steps: int, P: Parameters = P) -> tuple[Solver, list]:

@@ -6,17 +6,22 @@ import numpy as np
 import pytest
 
 from solver import Parameters
-from solver.grid import make_grid
+from solver.grid import graded_nodes, make_grid
 from solver.newton import StepProblem
 from solver.reynolds import load_derivatives, residual_d_dn
 
 
-@pytest.fixture(params=['film', 'mixed'])
+@pytest.fixture(params=['film', 'mixed', 'film-graded', 'mixed-graded'])
 def case(request: pytest.FixtureRequest) -> tuple[StepProblem, np.ndarray, np.ndarray]:
     P = Parameters(n_theta=11, n_phi=13)
-    g = make_grid(P.n_theta, P.n_phi)
+    if request.param.endswith('graded'):
+        theta, phi = graded_nodes(11, 4.0, 0.8, 1.9), graded_nodes(13, 4.0, -0.5, 1.5)
+        g = make_grid(P.n_theta, P.n_phi, theta, phi)
+    else:
+        g = make_grid(P.n_theta, P.n_phi)
     rng = np.random.default_rng(0)
-    n = np.array([0.1, 0.5, -0.2]) if request.param == 'film' else np.array([0.05, 1.1, 0.1])
+    film = request.param.startswith('film')
+    n = np.array([0.1, 0.5, -0.2]) if film else np.array([0.05, 1.1, 0.1])
     u_w = 1e-9 * rng.random(g.shape)
     prob = StepProblem(
         P,
@@ -30,7 +35,7 @@ def case(request: pytest.FixtureRequest) -> tuple[StepProblem, np.ndarray, np.nd
     p = np.zeros(g.shape)
     p[1:-1, 1:-1] = 1e6 * rng.random((P.n_theta - 2, P.n_phi - 2))
     st = prob.evaluate(p, n)
-    assert request.param == 'film' or np.count_nonzero(~st.film) > 0
+    assert film or np.count_nonzero(~st.film) > 0
     return prob, p, n
 
 

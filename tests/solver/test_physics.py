@@ -16,8 +16,11 @@ from solver.grid import make_grid
 from solver.reynolds import load
 
 
-def test_load_in_xy_plane_with_omega_about_z_is_symmetric_in_theta() -> None:
-    s = Solver(Parameters(n_theta=21, n_phi=25))
+@pytest.mark.parametrize('grading', [1.0, 3.0])
+def test_load_in_xy_plane_with_omega_about_z_is_symmetric_in_theta(grading: float) -> None:
+    # a graded grid whose theta band is symmetric about the equator keeps the symmetry
+    P = Parameters(n_theta=21, n_phi=25, grid_grading=grading, band_theta_lo=0.6)
+    s = Solver(P.replace(band_theta_hi=np.pi - 0.6))
     for k in range(4):
         r = s.step(load=[300.0, 1200.0 + 100 * k, 0.0], omega=[0.0, 0.0, 2.0], dt=0.02)
     scale = r.p_max
@@ -70,8 +73,9 @@ def _at_rest(P: Parameters, n: list[float]) -> Solver:
 
 
 def test_wear_is_zero_where_sliding_is_zero() -> None:
-    # spin about the cup axis: the dome node (theta = phi = pi/2) does not slide
-    P = Parameters(n_theta=21, n_phi=21)
+    # spin about the cup axis: the dome node (theta = phi = pi/2) does not slide (the film
+    # of the separated start keeps the dome open, so its wear factor is the ring's)
+    P = Parameters(n_theta=21, n_phi=21, start='separated')
     s = _at_rest(P, [0.0, 1.2, 0.0])
     r = s.step(eccentricity=[0.0, 1.2, 0.0], omega=[0.0, 3.0, 0.0], dt=0.01)
     dome = (10, 10)

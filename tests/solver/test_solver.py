@@ -19,7 +19,7 @@ from solver.gait import cup_frame_inputs
 
 
 def test_short_gait_run_converges_and_balances_the_load() -> None:
-    P = Parameters(n_theta=21, n_phi=21)
+    P = Parameters(n_theta=21, n_phi=21, start='separated')
     N, W, dt = cup_frame_inputs(P)
     s = Solver(P)
     full_film = []
@@ -167,3 +167,22 @@ def test_coupled_and_reference_algorithms_agree() -> None:
         runs['reference'][-1].wear_volume, rel=0.01
     )
     assert solves['coupled'] < solves['reference'] / 2
+
+
+def test_from_rest_the_first_cycle_is_mixed_and_wears_more_than_the_next() -> None:
+    P = Parameters(n_theta=21, n_phi=21)
+    assert P.start == 'dry'
+    N, W, dt = cup_frame_inputs(P, cycles=2)
+    s = Solver(P)
+    results = [s.step(load=N[k], omega=W[k], dt=dt) for k in range(140)]
+    first, second = results[:70], results[70:]
+    # the drained film: contact from the first step on, and the load is carried
+    assert not first[0].full_film and first[0].h_min == pytest.approx(P.boundary_layer)
+    assert all(
+        np.linalg.norm(r.load - N[k]) <= P.tol_N * np.linalg.norm(N[k])
+        for k, r in enumerate(results)
+    )
+    # walking on rebuilds a film: the second cycle wears less than the first from rest
+    w1 = sum(r.wear_volume_increment for r in first)
+    w2 = sum(r.wear_volume_increment for r in second)
+    assert 0.0 < w2 < 0.6 * w1
