@@ -10,7 +10,7 @@ step: cavitated nodes of both, the Reynolds residual of the (38) answer away fro
 the cavitation boundary (relative to its row scale ``|J| |p|``), the load, p_max and h_min of
 the complementarity solution relative to the (38) answer, and the eccentricity change that
 would carry the same load again (through the bordered Schur complement). This is what fast
-EHL solvers (projected relaxation, multigrid) converge to; `bench/README.md`.
+EHL solvers (projected relaxation, multigrid) converge to; `docs/solver-studies.md`.
 
 With ``--cycles C`` it plays C cycles twice from the separated start instead (tol_N = 1e-5):
 with the (38) answers, and with every step carried on to the complementarity solution with

@@ -17,7 +17,7 @@ to the same answer with solves of any modest accuracy (inexact Newton). The proj
 iteration restarts ``q`` from ``p`` in every update and so throws away ``q < 0``; its step
 ``-J^-1 R`` does *not* vanish at its fixed point (R is not zero next to the cavitation,
 ``bench.fixed_point``), and a relative error in the solve leaves an error of that size in
-the answer. That is why the default loop needs exact solves (`bench/README.md`, "how exact").
+the answer. That is why the default loop needs exact solves (`docs/solver-studies.md`, "how exact").
 
 **The study.** Plays the subject01 gait with the default algorithm, and the same steps
 (from the same state after ``--warm-cycles``) with the joint loop of :mod:`solver.coupled`
@@ -38,7 +38,7 @@ written on q, for each method:
 
 Printed per method: updates, factorisations and preconditioner cycles per step, fallbacks
 to the nested scheme, and the answers against the default algorithm's (largest relative
-difference of n and p_max over the steps, wear over the steps). `bench/README.md`.
+difference of n and p_max over the steps, wear over the steps). `docs/solver-studies.md`.
 """
 
 from __future__ import annotations

@@ -12,7 +12,7 @@ and lines of constant phi) and of alternating line Gauss-Seidel (one sweep of ea
 residual of a random error is mostly high-frequency, so how fast ``|J e|`` falls in the
 first sweeps is the smoothing; printed is its mean factor per sweep over four sweeps (an
 alternating sweep counts as two), and the share of the free nodes whose residual has grown
-after them. `bench/README.md`.
+after them. `docs/solver-studies.md`.
 """
 
 from __future__ import annotations

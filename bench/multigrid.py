@@ -13,7 +13,7 @@ there. Printed per step and smoother (lexicographic Gauss-Seidel, line Gauss-Sei
 phi, alternating line Gauss-Seidel): the mean residual reduction per V(1,1) cycle over
 cycles 6-10 from a random error of ``A e = 0``; and the iterations of GMRES, preconditioned
 by one alternating V(1,1) cycle each, to bring a random right-hand side's residual down by
-1e-10. `bench/README.md`.
+1e-10. `docs/solver-studies.md`.
 
     python -m bench.multigrid --costs [--grid 100] [--steps 20]
 

@@ -14,7 +14,7 @@ Also printed: the cell Peclet number of the central Couette terms, max over both
 |J_+ - J_-| / |J_+ + J_-| (above 1 an off-diagonal takes the sign of the diagonal and the
 matrix is no M-matrix), and the share of rows that are not diagonally dominant. "Loaded"
 nodes carry more than a tenth of the step's peak pressure. With ``--warm-cycles W`` the steps
-are those of the cycle after W cycles (the periodic state). `bench/README.md`.
+are those of the cycle after W cycles (the periodic state). `docs/solver-studies.md`.
 """
 
 from __future__ import annotations

@@ -12,7 +12,7 @@ wear per cycle).
 With ``--warm-cycles W`` both algorithms are timed from the state after W untimed cycles of
 the default algorithm (the same state for both, so the agreement columns still compare
 like with like): the periodic state a long live run is in, where the contact has spread
-and steps cost more than in the first cycle (README, "Benchmarks").
+and steps cost more than in the first cycle (docs/benchmarks.md).
 Times are wall-clock on a shared machine: compare ratios measured in one run.
 """
 

@@ -1,4 +1,4 @@
-"""Wear studies of the README: subject01 cycles per grid, tolerance and cycle.
+"""Wear studies of docs/physics.md: subject01 cycles per grid, tolerance and cycle.
 
     python -m bench.wear grids [--grids 21,41,61,81,101]
     python -m bench.wear tolerance [--grid 21] [--tols 1e-2,1e-3,1e-4]

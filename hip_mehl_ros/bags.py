@@ -257,16 +257,24 @@ def repair(path: str | Path, out: str | Path | None = None) -> tuple[Path, int]:
 
 
 def export(path: str | Path, out: str | Path, fields: bool = False) -> dict[str, Any]:
-    """Write a results bag's time series (and, with ``fields``, the grids) to ``.npz``.
+    """Write a results bag's time series (and, with ``fields``, the grids) to ``.npz``: the
+    arrays of :func:`read_results`, which it returns."""
+    data = read_results(path, fields)
+    np.savez_compressed(out, **data)
+    return data
+
+
+def read_results(path: str | Path, fields: bool = False) -> dict[str, Any]:
+    """A results bag's time series (and, with ``fields``, the grids) as arrays.
 
     One row per ``/mehl/state`` message (every input sample): ``t`` (s), ``eccentricity``,
     ``load``, ``load_reference``, ``omega`` (k, 3), ``p_max`` (Pa), ``h_min`` (m), ``regime``,
     ``converged``, ``iterations``, ``step_time`` (s); from ``/mehl/wear`` (NaN for failed
     steps) ``wear_volume`` (m^3), ``annual_rate`` (mm^3/year), ``max_depth`` (m). With
     ``fields``: ``pressure``, ``contact_pressure``, ``film_thickness``, ``wear_depth``
-    (k, n_theta, n_phi) and the grid ``theta``, ``phi`` (rad). Returns the arrays.
+    (k, n_theta, n_phi) and the grid ``theta``, ``phi`` (rad).
     """
-    from hip_mehl_ros.convert import pressure_fields, stamp_ns, wear_depth
+    from hip_mehl_ros.convert import grid_angles, pressure_fields, stamp_ns, wear_depth
 
     states: list[Any] = []
     wear: dict[int, Any] = {}
@@ -312,9 +320,7 @@ def export(path: str | Path, out: str | Path, fields: bool = False) -> dict[str,
         for name in ('pressure', 'contact_pressure', 'film_thickness'):
             data[name] = np.stack([p[name] if p is not None else empty for p in per])
         data['wear_depth'] = np.stack([wear_depth(wear[k]) if k in wear else empty for k in stamps])
-        data['theta'] = np.linspace(first.theta_min, first.theta_max, shape[0])
-        data['phi'] = np.linspace(first.phi_min, first.phi_max, shape[1])
-    np.savez_compressed(out, **data)
+        data['theta'], data['phi'] = grid_angles(first)
     return data
 
 

@@ -1,4 +1,4 @@
-"""``hip-mehl``: make-bag, replay, node, bag info|echo, bridge."""
+"""``hip-mehl``: make-bag, replay, node, report, bag info|echo|export|repair, bridge."""
 
 from __future__ import annotations
 
@@ -124,6 +124,10 @@ def build_parser() -> argparse.ArgumentParser:
         'stop',
     )
 
+    rep = sub.add_parser('report', help='figures and an HTML page of a results bag')
+    rep.add_argument('results', type=Path)
+    rep.add_argument('--out', type=Path, default=None, help='default <results>/report')
+
     bg = sub.add_parser('bag', help='inspect a bag')
     bsub = bg.add_subparsers(dest='bag_command', required=True)
     bi = bsub.add_parser('info', help='topics, types, counts, time range, metadata')
@@ -187,6 +191,12 @@ def _run(args: argparse.Namespace) -> int:
         return 0
     if args.command == 'node':
         return _node(args)
+    if args.command == 'report':
+        from hip_mehl_ros.report import report
+
+        page = report(args.results, args.out)
+        print(f'wrote {page} and its figures')
+        return 0
     if args.command == 'bag':
         from hip_mehl_ros import bags
 

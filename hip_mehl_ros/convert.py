@@ -138,6 +138,8 @@ def pressure_message(ns: int, r: StepResult, theta: Array, phi: Array, cup_radiu
     m.theta_min, m.theta_max = float(theta[0]), float(theta[-1])
     m.phi_min, m.phi_max = float(phi[0]), float(phi[-1])
     m.cup_radius = float(cup_radius)
+    m.theta = floats(theta)
+    m.phi = floats(phi)
     m.pressure = floats(r.pressure)
     m.contact_pressure = floats(r.contact_pressure)
     m.film_thickness = floats(r.film)
@@ -225,6 +227,19 @@ def pressure_fields(m: Any) -> dict[str, Array]:
         'contact_pressure': field_array(m.contact_pressure, shape),
         'film_thickness': field_array(m.film_thickness, shape),
     }
+
+
+def grid_angles(m: Any) -> tuple[Array, Array]:
+    """``PressureGrid`` -> the node angles theta (nt,), phi (np,), rad: the message's arrays,
+    or evenly spaced from its bounds for a bag of a version without them."""
+    nt, n_p = int(m.n_theta), int(m.n_phi)
+    theta = np.asarray(getattr(m, 'theta', ()), dtype=float)
+    phi = np.asarray(getattr(m, 'phi', ()), dtype=float)
+    if theta.size != nt:
+        theta = np.linspace(float(m.theta_min), float(m.theta_max), nt)
+    if phi.size != n_p:
+        phi = np.linspace(float(m.phi_min), float(m.phi_max), n_p)
+    return theta, phi
 
 
 def wear_depth(m: Any) -> Array:

@@ -8,7 +8,7 @@ quantity at a node depends only on that node's pressure, so the derivatives are 
 
 The node formulas are compiled loops (numba, :func:`_fields` and :func:`_fields_d_dn`): one
 pass over the grid instead of about 80 numpy array expressions; the derivatives in n, the
-costliest part, are 4x faster so (README, "Benchmarks"). Density, viscosity and velocities
+costliest part, are 4x faster so (docs/benchmarks.md). Density, viscosity and velocities
 are the formulas of :mod:`solver.fluid` and (21)-(25), node by node
 (``tests/solver/test_film.py`` checks them against those array expressions). They are
 written out here, not called as compiled functions from another module, because numba's

@@ -9,7 +9,7 @@ and the defaults (10 and 20) cost time on them. Together 1.6x faster than orderi
 matrix anew with the defaults (17.5 vs 27.6 ms median at 100 x 100, the same fill).
 Partial pivoting stays on: contact rows are 1e-4..1e-8 the size of film rows.
 
-Measured and not adopted (bench notes in the README): GMRES preconditioned with an earlier
+Measured and not adopted (docs/solver-studies.md): GMRES preconditioned with an earlier
 factorisation (successive Newton Jacobians differ too much where the pressure builds up),
 MKL PARDISO through pypardiso (1.6x on refactorisation for a 1.2 GB dependency), UMFPACK
 through cvxopt (numeric factorisation as slow as SuperLU's here) and algebraic multigrid

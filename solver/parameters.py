@@ -104,8 +104,16 @@ class Parameters:
     substeps: int = 1
     """Backward-Euler steps per sample (-): :meth:`solver.Solver.step` splits its ``dt`` into
     this many equal steps, with the load (or eccentricity) and omega interpolated linearly
-    from the previous sample's. The wear converges slowly in the time step (README, "Wear
-    and the time step"); 1 is one step per sample, as in the paper."""
+    from the previous sample's. The wear converges slowly in the time step
+    (docs/physics.md, "Wear and the time step"); 1 is one step per sample, as in the
+    paper."""
+    substep_tol: float = 0.0
+    """Tolerance of the adaptive time step (-): 0 keeps ``substeps`` fixed; above 0 each
+    sample interval is solved in k and 2k substeps (k at least ``substeps``), doubling k
+    until the eccentricity and the wear increment of the two agree to this relative
+    tolerance, up to ``max_substeps`` (step doubling; the finer answer is kept)."""
+    max_substeps: int = 32
+    """Most backward-Euler steps per sample of the adaptive time step (-)."""
     algorithm: str = 'coupled'
     """``'coupled'`` or ``'reference'`` (the paper's nested Newton)."""
     start: str = 'dry'
@@ -144,11 +152,19 @@ class Parameters:
             'max_pressure_iterations',
             'max_load_iterations',
             'substeps',
+            'max_substeps',
         )
         for name in positive:
             if getattr(self, name) <= 0:
                 _fail(name, getattr(self, name), 'must be positive')
-        for name in ('alpha_mu', 'wear_factor', 'alpha_w', 'p_0'):
+        if self.substep_tol > 0 and self.max_substeps < 2 * self.substeps:
+            _fail(
+                'max_substeps',
+                self.max_substeps,
+                f'must be at least 2 x substeps = '
+                f'{2 * self.substeps} when substep_tol > 0 (step doubling)',
+            )
+        for name in ('alpha_mu', 'wear_factor', 'alpha_w', 'p_0', 'substep_tol'):
             if getattr(self, name) < 0:
                 _fail(name, getattr(self, name), 'must not be negative')
         if not -1.0 < self.poisson_ratio < 0.5:

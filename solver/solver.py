@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -52,6 +53,12 @@ class SolverState:
     forward step. Substeps (``Parameters.substeps``) interpolate from it."""
     last_omega: Array = field(default_factory=lambda: np.zeros(0))
     """(3,) the last sample's angular velocity, rad/s; empty before the first step."""
+    substeps_used: int = 0
+    """Substeps of the last sample (the adaptive controller starts the next sample from
+    half of it); 0 before the first."""
+    wear_scale: float = 0.0
+    """The largest wear volume increment of one sample so far, m^3: the floor under the
+    relative wear error of the adaptive controller (``Parameters.substep_tol``)."""
 
     def to_arrays(self) -> dict[str, Array]:
         """Plain arrays, for checkpoints (``np.savez``) and messages."""
@@ -66,6 +73,8 @@ class SolverState:
             'jacobian': self.jacobian.copy(),
             'last_load': self.last_load.copy(),
             'last_omega': self.last_omega.copy(),
+            'substeps_used': np.array(self.substeps_used),
+            'wear_scale': np.array(self.wear_scale),
         }
 
     @classmethod
@@ -93,6 +102,8 @@ class SolverState:
                 jacobian=np.array(arrays.get('jacobian', ()), dtype=float).ravel(),
                 last_load=_inputs(arrays, 'last_load'),
                 last_omega=_inputs(arrays, 'last_omega'),
+                substeps_used=int(np.asarray(arrays.get('substeps_used', 0))),
+                wear_scale=float(np.asarray(arrays.get('wear_scale', 0.0))),
             )
         except KeyError as exc:
             msg = f'solver state is missing the array {exc.args[0]!r}'
@@ -130,6 +141,11 @@ class StepResult:
     """Sparse LU factorisations of the Reynolds Jacobian (a solve may reuse one)."""
     pressure_residuals: tuple[float, ...]
     load_residuals: tuple[float, ...]
+    substeps: int = 1
+    """Backward-Euler steps this sample was solved in (the accepted answer's)."""
+    substep_error: float = 0.0
+    """The adaptive controller's error estimate of the accepted answer over
+    ``Parameters.substep_tol`` (<= 1: within it); 0 without the controller."""
 
     @property
     def total_pressure(self) -> Array:
@@ -268,15 +284,23 @@ class Solver:
             raise ParameterError(msg)
         N = None if load is None else _vector('load', load)
         n = None if eccentricity is None else _vector('eccentricity', eccentricity)
-        k = self.parameters.substeps
-        if k == 1:
-            return self._advance(w, float(dt), N, n)
-        s0, factor0 = self._state, self._factor
-        # the sample interval in k backward-Euler steps, inputs linear in time from the
-        # last sample's (held where there is none)
+        P, s0 = self.parameters, self._state
+        # inputs linear in time from the last sample's (held where there is none)
         w0 = s0.last_omega if (s0.last_omega.size and not after_gap) else w
         N0 = s0.last_load if (N is not None and s0.last_load.size and not after_gap) else N
-        n0 = s0.eccentricity
+        inputs = (w0, w, N0, N, s0.eccentricity, n)
+        if P.substep_tol > 0.0:
+            return self._adaptive(inputs, float(dt))
+        if P.substeps == 1:
+            return self._advance(w, float(dt), N, n)
+        return self._interval(P.substeps, inputs, float(dt))
+
+    def _interval(self, k: int, inputs: tuple[Any, ...], dt: float) -> StepResult:
+        """The sample interval ``dt`` in ``k`` backward-Euler steps, the inputs
+        ``(w0, w, N0, N, n0, n)`` interpolated linearly; a failed substep leaves the state
+        as before the interval."""
+        w0, w, N0, N, n0, n = inputs
+        s0, factor0 = self._state, self._factor
         results: list[StepResult] = []
         try:
             for i in range(1, k + 1):
@@ -285,7 +309,7 @@ class Solver:
                 results.append(
                     self._advance(
                         w if last else w0 + a * (w - w0),
-                        float(dt) / k,
+                        dt / k,
                         None if N is None or N0 is None else (N if last else N0 + a * (N - N0)),
                         None if n is None else (n if last else n0 + a * (n - n0)),
                     )
@@ -294,6 +318,7 @@ class Solver:
             self._state, self._factor = s0, factor0
             raise
         r = results[-1]
+        self._state = replace(self._state, substeps_used=k)
         return replace(
             r,
             wear_volume_increment=r.wear_volume
@@ -303,6 +328,35 @@ class Solver:
             factorizations=sum(x.factorizations for x in results),
             pressure_residuals=tuple(v for x in results for v in x.pressure_residuals),
             load_residuals=tuple(v for x in results for v in x.load_residuals),
+            substeps=k,
+        )
+
+    def _adaptive(self, inputs: tuple[Any, ...], dt: float) -> StepResult:
+        """Step doubling: the interval in k and in 2k substeps from the same state, k
+        doubling until the two agree to ``substep_tol`` (relative, on n and on the wear
+        increment) or 2k reaches ``max_substeps``; the 2k answer is kept. The first 2k is
+        half the last sample's count (k at least ``substeps``), so that a calm interval
+        steps back down."""
+        P, s0, factor0 = self.parameters, self._state, self._factor
+        k = max(P.substeps, s0.substeps_used // 4)
+        coarse = self._interval(k, inputs, dt)
+        cost = [coarse]
+        while True:
+            self._state, self._factor = s0, factor0
+            fine = self._interval(2 * k, inputs, dt)
+            cost.append(fine)
+            e = _doubling_error(coarse, fine, s0.wear_scale) / P.substep_tol
+            if e <= 1.0 or 4 * k > P.max_substeps:
+                break
+            coarse, k = fine, 2 * k
+        dV = abs(fine.wear_volume_increment)
+        self._state = replace(self._state, wear_scale=max(s0.wear_scale, dV))
+        return replace(
+            fine,
+            iterations=sum(x.iterations for x in cost),
+            linear_solves=sum(x.linear_solves for x in cost),
+            factorizations=sum(x.factorizations for x in cost),
+            substep_error=e,
         )
 
     def _advance(
@@ -375,6 +429,19 @@ def grid_for(P: Parameters) -> Grid:
     theta = graded_nodes(P.n_theta, P.grid_grading, P.band_theta_lo, P.band_theta_hi)
     phi = graded_nodes(P.n_phi, P.grid_grading, P.band_phi_lo, P.band_phi_hi)
     return make_grid(P.n_theta, P.n_phi, theta, phi)
+
+
+def _doubling_error(coarse: StepResult, fine: StepResult, wear_scale: float) -> float:
+    """The step-doubling estimate: the larger of the relative change of n and of the wear
+    increment (the latter over a floor of 1 % of the largest increment so far, so that the
+    swing phase, with hardly any wear, does not drive the step)."""
+    n = float(
+        np.linalg.norm(fine.eccentricity - coarse.eccentricity)
+        / max(float(np.linalg.norm(fine.eccentricity)), 1e-12)
+    )
+    dV_f, dV_c = fine.wear_volume_increment, coarse.wear_volume_increment
+    floor = max(0.01 * wear_scale, 1e-300)
+    return max(n, abs(dV_f - dV_c) / max(abs(dV_f), floor))
 
 
 def _inputs(arrays: Mapping[str, ArrayLike], name: str) -> Array:

@@ -113,6 +113,9 @@ def test_repair_recovers_a_killed_recording(
         m = PressureGrid()
         m.header.stamp.sec = k
         m.n_theta = m.n_phi = 41
+        # the node always fills the node angles (rosbags 0.11.9 pads an empty float64[]
+        # where Fast-CDR does not, so an empty one here would not read back)
+        m.theta = m.phi = floats(np.linspace(0.0, np.pi, 41))
         m.pressure = floats(np.full(41 * 41, float(k)))
         m.contact_pressure = m.film_thickness = floats(np.zeros(41 * 41))
         writer.write(conn, k * 1_000_000_000, serialize_message(m))

@@ -67,6 +67,23 @@ def test_pressure_grid_round_trip_live_and_bag(result) -> None:
     )
 
 
+def test_a_graded_grid_carries_its_node_angles() -> None:
+    s = Solver(Parameters(n_theta=9, n_phi=11, grid_grading=3.0))
+    r = s.step(load=[50.0, 900.0, 100.0], omega=[0.1, 0.2, 1.5], dt=0.01)
+    g = s.grid
+    raw = serialize_message(convert.pressure_message(1, r, g.theta, g.phi, 0.0141))
+    bag: Any = typestore().deserialize_cdr(raw, 'hip_mehl_msgs/msg/PressureGrid')
+    theta, phi = convert.grid_angles(bag)
+    assert np.array_equal(theta, g.theta) and np.array_equal(phi, g.phi)
+    assert not np.allclose(theta, np.linspace(0.0, np.pi, 9))
+    # a message of an earlier version has no angles: evenly spaced from its bounds
+    old = PressureGrid()
+    old.n_theta, old.n_phi = 9, 11
+    old.theta_min, old.theta_max, old.phi_min, old.phi_max = 0.0, np.pi, 0.0, np.pi
+    theta, phi = convert.grid_angles(old)
+    assert np.allclose(theta, np.linspace(0.0, np.pi, 9)) and phi.size == 11
+
+
 def test_wear_and_state_messages(result) -> None:
     _, r = result
     w = convert.wear_message(7, r, 12.5)

@@ -1,5 +1,5 @@
 """The EHL study of eq. (45): n_y ramped 0 -> 1.1 over 0.1 s, omega_z = 500 rad/s, for
-radial clearances of 80-140 um (the paper's Figs. 21-22). Values found are in the README."""
+radial clearances of 80-140 um (the paper's Figs. 21-22). Values found are in docs/physics.md."""
 
 from __future__ import annotations
 

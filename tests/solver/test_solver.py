@@ -33,7 +33,7 @@ def test_short_gait_run_converges_and_balances_the_load() -> None:
     assert full_film[0] and sum(full_film) < 0.3 * len(full_film)
     assert r.h_min == pytest.approx(P.boundary_layer)
     # at most nanometres of wear per cycle; the annual rate depends strongly on the grid
-    # (README, "Wear"), so only its order of magnitude on this coarse grid is checked
+    # (docs/physics.md, "Wear"), so only its order of magnitude on this coarse grid is checked
     assert 0.0 < r.wear_depth.max() < 1e-8
     assert 0.1 < annual_wear_rate(r.wear_volume) < 100.0
 

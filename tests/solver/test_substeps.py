@@ -114,3 +114,49 @@ def test_the_last_inputs_survive_a_round_trip_and_may_be_missing() -> None:
     assert SolverState.from_arrays(older).last_load.size == 0
     with pytest.raises(ParameterError, match=r"'last_omega' has 2 values, not 3"):
         SolverState.from_arrays({**arrays, 'last_omega': np.zeros(2)})
+
+
+def _jump(P: Parameters, samples: int = 20) -> list:
+    """Constant load and rotation, with the load jumping 1 -> 2.5 kN at sample 10."""
+    s = Solver(P)
+    d = np.array([0.3, 1.0, 0.2]) / np.linalg.norm([0.3, 1.0, 0.2])
+    return [
+        s.step(load=(1000.0 if k < 10 else 2500.0) * d, omega=[0.0, 0.0, 1.5], dt=1 / 70)
+        for k in range(samples)
+    ]
+
+
+def test_the_adaptive_step_refines_at_a_load_jump_and_not_elsewhere() -> None:
+    P = Parameters(n_theta=17, n_phi=17, substep_tol=0.01, max_substeps=16)
+    results = _jump(P)
+    used = [r.substeps for r in results]
+    assert max(used[:10]) == 2  # the calm stretch: the least step doubling can do
+    assert used[10] >= 8  # the squeeze transient of the jump
+    assert used[10:14] == sorted(used[10:14], reverse=True)  # and back down, halving
+    assert max(used[15:]) == 2
+    assert all(r.substep_error <= 1.0 for i, r in enumerate(results) if used[i] < 16)
+    # the refined answer at the jump is closer to a finely stepped one than 2 substeps are
+    fine = _jump(P.replace(substep_tol=0.0, substeps=32), 11)[10].eccentricity
+    fixed = _jump(P.replace(substep_tol=0.0, substeps=2), 11)[10].eccentricity
+    adaptive = results[10].eccentricity
+    assert np.linalg.norm(adaptive - fine) < 0.3 * np.linalg.norm(fixed - fine)
+
+
+def test_the_adaptive_step_resumes_bit_identically() -> None:
+    P = Parameters(n_theta=13, n_phi=13, substep_tol=0.01, max_substeps=8)
+    N, W, dt = cup_frame_inputs(P)
+    a = Solver(P)
+    for k in range(5):
+        a.step(load=N[k], omega=W[k], dt=dt)
+    b = Solver(P)
+    b.restore(SolverState.from_arrays(a.state.to_arrays()))
+    assert b.state.substeps_used == a.state.substeps_used >= 2 and b.state.wear_scale > 0
+    ra, rb = (x.step(load=N[5], omega=W[5], dt=dt) for x in (a, b))
+    assert np.array_equal(ra.eccentricity, rb.eccentricity) and ra.substeps == rb.substeps
+
+
+def test_the_adaptive_step_needs_room_to_double() -> None:
+    with pytest.raises(ParameterError, match='max_substeps = 4: must be at least 2 x substeps'):
+        Parameters(substeps=4, max_substeps=4, substep_tol=0.01)
+    with pytest.raises(ParameterError, match=r'substep_tol = -0\.1: must not be negative'):
+        Parameters(substep_tol=-0.1)

@@ -1,0 +1,277 @@
+"""Work against precision: each solver setting's error against the converged reference
+(:mod:`bench.reference`) and its time per sample.
+
+    python -m bench.precision [--settings 21,31,41,61,41s4,41g3,61g3s2,100r]
+                              [--max-cycles 30] [--out build/precision] [--rescore]
+
+A setting is ``N[gR][sK][tTOL][r]``: N x N nodes, graded ``R`` into the loaded band
+(``Parameters.grid_grading``; uniform without ``g``), ``K`` substeps per sample (1 without
+``s``; with ``t`` the least of the adaptive time step), ``TOL`` the adaptive time step's
+tolerance (``Parameters.substep_tol``; fixed substeps without ``t``), and ``r`` for the
+paper's nested algorithm (``algorithm="reference"``; its warm-up cycles run with the default
+algorithm, which converges to the same fixed point, and only the timed cycles with the
+nested one). ``100r`` is the paper's setting.
+
+Each setting plays subject01 at 70 samples per cycle from rest (``start='dry'``): the first
+cycle, then cycles until the wear per cycle changes by less than 1 % twice in a row (or
+``--max-cycles``); the last cycle is the periodic one. For both it reports the largest
+relative error over the cycle of n and p_max and of h_min, the relative error of the cycle's
+wear, and the median and p95 wall time per sample of the periodic cycle (one process, one
+core; times on a shared machine: compare within one run). It prints one table and writes
+``precision.png`` (error against time per sample, log-log, one line per family) and
+``precision.json`` into ``--out``. The JSON keeps each setting's cycles, so that
+``--rescore`` scores them again against an updated reference without playing them again.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import sys
+import time
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from bench.reference_analysis import reference_cycle
+
+SAMPLES = 70
+
+
+class Setting(NamedTuple):
+    nodes: int
+    grading: float
+    substeps: int
+    algorithm: str
+    tol: float = 0.0
+    """``Parameters.substep_tol``: 0 for fixed substeps."""
+
+    @classmethod
+    def parse(cls, text: str) -> Setting:
+        m = re.fullmatch(r'(\d+)(?:g([0-9.]+))?(?:s(\d+))?(?:t([0-9.e-]+))?(r?)', text.strip())
+        if m is None:
+            msg = f'setting {text!r}: expected N[gR][sK][tTOL][r], e.g. 41, 41g3s4, 41t0.02, 100r'
+            raise SystemExit(msg)
+        n, g, k, t, r = m.groups()
+        algorithm = 'reference' if r else 'coupled'
+        return cls(int(n), float(g or 1.0), int(k or 1), algorithm, float(t or 0.0))
+
+    @property
+    def name(self) -> str:
+        g = f'g{self.grading:g}' if self.grading != 1.0 else ''
+        k = f's{self.substeps}' if self.substeps != 1 else ''
+        t = f't{self.tol:g}' if self.tol else ''
+        return f'{self.nodes}{g}{k}{t}{"r" if self.algorithm == "reference" else ""}'
+
+    @property
+    def family(self) -> str:
+        g = f'graded {self.grading:g}' if self.grading != 1.0 else 'uniform'
+        if self.tol:
+            return f'{g}, adaptive step (tol {self.tol:g}), {self.algorithm}'
+        return f'{g}, {self.substeps} step(s)/sample, {self.algorithm}'
+
+    def parameters(self, algorithm: str | None = None) -> Any:
+        from solver import Parameters
+
+        return Parameters(
+            n_theta=self.nodes,
+            n_phi=self.nodes,
+            grid_grading=self.grading,
+            substeps=self.substeps,
+            substep_tol=self.tol,
+            algorithm=algorithm or self.algorithm,
+        )
+
+
+class Cycle(NamedTuple):
+    n: np.ndarray
+    """(70, 3)"""
+    p_max: np.ndarray
+    h_min: np.ndarray
+    wear: float
+    """mm^3/year, eq. (44)."""
+    seconds: np.ndarray
+    """(70,) wall time per sample, s."""
+
+
+def _play(s: Any, N: np.ndarray, W: np.ndarray, dt: float) -> Cycle:
+    from solver import annual_wear_rate
+
+    n, p, h, dV, sec = [], [], [], 0.0, []
+    for k in range(SAMPLES):
+        t0 = time.perf_counter()
+        r = s.step(load=N[k], omega=W[k], dt=dt)
+        sec.append(time.perf_counter() - t0)
+        n.append(r.eccentricity)
+        p.append(r.p_max)
+        h.append(r.h_min)
+        dV += r.wear_volume_increment
+    return Cycle(np.array(n), np.array(p), np.array(h), annual_wear_rate(dV), np.array(sec))
+
+
+def measure(setting: Setting, max_cycles: int, log: Any = sys.stderr) -> dict[str, Any]:
+    """Play ``setting`` from rest into the periodic state; its cycles and timings."""
+    from bench.reference import settled
+    from solver import Solver
+    from solver.gait import cup_frame_inputs
+
+    P = setting.parameters()
+    N, W, dt = cup_frame_inputs(P, samples_per_cycle=SAMPLES)
+    s = Solver(P)
+    first = _play(s, N, W, dt)
+    warm = Solver(setting.parameters('coupled')) if setting.algorithm != 'coupled' else s
+    if warm is not s:
+        warm.restore(s.state)
+    wear = [first.wear]
+    last = first
+    while not settled(wear, 0.01) and len(wear) < max_cycles:
+        last = _play(warm, N, W, dt)
+        wear.append(last.wear)
+    if warm is not s:  # the timed periodic cycle with the setting's own algorithm
+        s.restore(warm.state)
+        last = _play(s, N, W, dt)
+        wear.append(last.wear)
+    print(
+        f'{setting.name}: {len(wear)} cycles, wear {wear[0]:.3g} ... {wear[-1]:.3g}',
+        file=log,
+        flush=True,
+    )
+    return {'first': first, 'periodic': last, 'cycles': len(wear), 'settled': settled(wear, 0.01)}
+
+
+def errors(c: Cycle, ref: dict[str, Any]) -> dict[str, float]:
+    """Largest relative errors over the cycle against a reference cycle."""
+    n_ref = np.asarray(ref['n'], dtype=float)
+    p_ref = np.asarray(ref['p_max'], dtype=float)
+    h_ref = np.asarray(ref['h_min'], dtype=float)
+    return {
+        'n': float(np.max(np.linalg.norm(c.n - n_ref, axis=1) / np.linalg.norm(n_ref, axis=1))),
+        'p_max': float(np.max(np.abs(c.p_max - p_ref) / p_ref)),
+        'h_min': float(np.max(np.abs(c.h_min - h_ref) / h_ref)),
+        'wear': abs(c.wear - ref['wear']) / ref['wear'],
+    }
+
+
+def _cycle_json(c: Cycle) -> dict[str, Any]:
+    return {
+        'n': c.n.tolist(),
+        'p_max': c.p_max.tolist(),
+        'h_min': c.h_min.tolist(),
+        'wear': c.wear,
+        'seconds': c.seconds.tolist(),
+    }
+
+
+def _cycle_from_json(d: dict[str, Any]) -> Cycle:
+    return Cycle(
+        np.asarray(d['n']),
+        np.asarray(d['p_max']),
+        np.asarray(d['h_min']),
+        float(d['wear']),
+        np.asarray(d['seconds']),
+    )
+
+
+def _row(st: Setting, m: dict[str, Any], ref: dict[str, Any]) -> dict[str, Any]:
+    """One setting's table row from its measured cycles."""
+    e = {w: errors(m[w], ref[w]) for w in ('first', 'periodic')}
+    sec = m['periodic'].seconds * 1e3
+    return {
+        'setting': st.name,
+        'family': st.family,
+        'cycles': m['cycles'],
+        'settled': m['settled'],
+        'wear_first': m['first'].wear,
+        'wear_periodic': m['periodic'].wear,
+        'median_ms': float(np.median(sec)),
+        'p95_ms': float(np.percentile(sec, 95)),
+        'median_ms_first': float(np.median(m['first'].seconds * 1e3)),
+        **e,
+        'raw': {w: _cycle_json(m[w]) for w in ('first', 'periodic')},
+    }
+
+
+def _line(r: dict[str, Any]) -> str:
+    f, q = r['first'], r['periodic']
+    return (
+        f'| {r["setting"]} | {r["cycles"]}{"" if r["settled"] else "+"} '
+        f'| {f["n"]:.1e} / {q["n"]:.1e} | {f["p_max"]:.1e} / {q["p_max"]:.1e} '
+        f'| {f["h_min"]:.1e} / {q["h_min"]:.1e} '
+        f'| {f["wear"]:.1%} / {q["wear"]:.1%} ({r["wear_first"]:.3g} / '
+        f'{r["wear_periodic"]:.3g}) | {r["median_ms_first"]:.1f} | {r["median_ms"]:.1f} '
+        f'| {r["p95_ms"]:.1f} |'
+    )
+
+
+def _plot(rows: list[dict[str, Any]], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), constrained_layout=True)
+    families = sorted({r['family'] for r in rows})
+    for ax, which, title in (
+        (axes[0], 'first', 'first cycle from rest'),
+        (axes[1], 'periodic', 'periodic cycle'),
+    ):
+        for fam in families:
+            pts = sorted((r for r in rows if r['family'] == fam), key=lambda r: r['median_ms'])
+            x = [r['median_ms'] for r in pts]
+            ax.loglog(x, [max(r[which]['wear'], 1e-4) for r in pts], 'o-', label=fam)
+            for r, xi in zip(pts, x, strict=True):
+                ax.annotate(str(r['setting']), (xi, max(r[which]['wear'], 1e-4)), fontsize=7)
+        ax.axvline(1235.0 / SAMPLES, color='grey', lw=0.8, ls='--')
+        ax.set_xlabel('median time per sample, ms (dashed: real time)')
+        ax.set_ylabel('relative error of the wear per cycle')
+        ax.set_title(f'subject01, {title}')
+        ax.grid(True, which='both', lw=0.3)
+    axes[0].legend(fontsize=7)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(
+        prog='python -m bench.precision',
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument('--settings', default='21,31,41,61,41s4,41g3,61g3s2,100r')
+    p.add_argument('--max-cycles', type=int, default=30)
+    p.add_argument('--out', type=Path, default=Path('build/precision'))
+    p.add_argument('--rescore', action='store_true', help='score --out/precision.json again')
+    a = p.parse_args(argv)
+    ref = {w: reference_cycle(w) for w in ('first', 'periodic')}
+    print(f'reference: first cycle {ref["first"]["basis"]}; periodic {ref["periodic"]["basis"]}')
+    print(
+        '| setting | cycles | n first / periodic | p_max first / periodic | '
+        'h_min first / periodic | wear first / periodic (mm^3/year) | median ms first | '
+        'median ms periodic | p95 ms periodic |'
+    )
+    print('|---|---|---|---|---|---|---|---|---|')
+    rows = []
+    if a.rescore:
+        old = json.loads((a.out / 'precision.json').read_text())['rows']
+        for r in old:
+            m = {w: _cycle_from_json(r['raw'][w]) for w in ('first', 'periodic')}
+            m.update(cycles=r['cycles'], settled=r['settled'])
+            rows.append(_row(Setting.parse(r['setting']), m, ref))
+            print(_line(rows[-1]), flush=True)
+    else:
+        for st in (Setting.parse(x) for x in a.settings.split(',')):
+            rows.append(_row(st, measure(st, a.max_cycles), ref))
+            print(_line(rows[-1]), flush=True)
+    a.out.mkdir(parents=True, exist_ok=True)
+    (a.out / 'precision.json').write_text(
+        json.dumps({'reference': {w: ref[w]['wear'] for w in ref}, 'rows': rows})
+    )
+    _plot(rows, a.out / 'precision.png')
+    print(f'wrote {a.out / "precision.png"} and precision.json')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,366 @@
+"""The converged reference: gait cycles from rest to the periodic state on a ladder of grids
+and time steps, and their Richardson extrapolation.
+
+    python -m bench.reference run [--source subject01|iso] [--levels 41x8,81x8,161x8]
+                                  [--max-cycles 40] [--tol 0.01]
+    python -m bench.reference analyse [--source subject01|iso]
+    python -m bench.reference regimes [--source subject01|iso] [--level 81x8]
+
+``run`` plays each level (``NxK``: N x N nodes, K backward-Euler substeps per sample, 70
+samples per cycle, Table 1 parameters, rest start ``start='dry'``) cycle after cycle until
+the wear per cycle changes by less than ``--tol`` for two cycles in a row, or
+``--max-cycles``. It is resumable: after every cycle the solver state goes to
+``build/reference/`` (not committed) and the record of the level to
+``bench/reference/<source>-<N>x<K>.json`` (committed, small: per-cycle wear, and per sample
+of the first and the latest cycle n, p_max, h_min and the wear increment). Stop it at any
+time; the next ``run`` goes on from the last whole cycle. Progress goes to stderr.
+
+``analyse`` reads the records and writes ``bench/reference/<source>.json``: for n, p_max
+and h_min (per sample), the first cycle's wear and the periodic wear, the observed orders
+in space and in time, the Richardson-extrapolated values and an error bar
+(:func:`richardson`). Space is extrapolated along the grids at the finest time step, time
+along the time steps at one grid, and the two corrections are added (errors assumed
+additive, ``E = C_h h^p + C_t dt^q``).
+
+``regimes`` says where the wear of a level comes from: it plays the first cycle from rest
+and, from the level's saved periodic state, one periodic cycle, and splits each cycle's wear
+by the regime of the node at the end of each sample: in contact (``h = Delta_b``), open
+film thinner than ``2 Delta_b``, and thicker open film, with the wear-weighted film of each.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+SAMPLES_PER_CYCLE = 70
+SOURCES = {'subject01': 'opensim-subject01', 'iso': 'iso14242'}
+RECORDS = Path(__file__).resolve().parent / 'reference'
+"""Committed records and the analysis."""
+CHECKPOINTS = Path(__file__).resolve().parents[1] / 'build' / 'reference'
+"""Solver states between runs (not committed)."""
+
+
+class Level(NamedTuple):
+    """One discretisation of the reference ladder."""
+
+    nodes: int
+    """Nodes a side (n_theta = n_phi), rim included."""
+    substeps: int
+    """Backward-Euler steps per sample."""
+
+    @property
+    def name(self) -> str:
+        return f'{self.nodes}x{self.substeps}'
+
+    @property
+    def h(self) -> float:
+        """Grid spacing, rad."""
+        return math.pi / (self.nodes - 1)
+
+    @classmethod
+    def parse(cls, text: str) -> Level:
+        try:
+            n, k = (int(x) for x in text.lower().split('x'))
+        except ValueError:
+            msg = f'a level looks like 81x4 (nodes a side x substeps), got {text!r}'
+            raise SystemExit(msg) from None
+        if n < 5 or k < 1:
+            msg = f'level {text!r}: at least 5 nodes a side and 1 substep'
+            raise SystemExit(msg)
+        return cls(n, k)
+
+
+@dataclass
+class Record:
+    """What a level has produced so far (JSON on disk)."""
+
+    source: str
+    level: Level
+    cycle_wear: list[float]
+    """mm^3/year of each whole cycle played, eq. (44)."""
+    first: dict[str, list[Any]]
+    """Per sample of cycle 1: n (3,), p_max Pa, h_min m, wear increment m^3, full_film."""
+    latest: dict[str, list[Any]]
+    """The same for the latest whole cycle."""
+    seconds: float
+    """Wall time spent so far, s."""
+    done: bool
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            'source': self.source,
+            'nodes': self.level.nodes,
+            'substeps': self.level.substeps,
+            'samples_per_cycle': SAMPLES_PER_CYCLE,
+            'start': 'dry',
+            'cycle_wear_mm3_per_year': self.cycle_wear,
+            'first_cycle': self.first,
+            'latest_cycle': self.latest,
+            'seconds': self.seconds,
+            'periodic': self.done,
+        }
+
+    @classmethod
+    def from_json(cls, data: dict[str, Any]) -> Record:
+        return cls(
+            data['source'],
+            Level(data['nodes'], data['substeps']),
+            list(data['cycle_wear_mm3_per_year']),
+            data['first_cycle'],
+            data['latest_cycle'],
+            float(data['seconds']),
+            bool(data['periodic']),
+        )
+
+
+def record_path(source: str, level: Level) -> Path:
+    return RECORDS / f'{source}-{level.name}.json'
+
+
+def load_record(source: str, level: Level) -> Record | None:
+    path = record_path(source, level)
+    if not path.is_file():
+        return None
+    return Record.from_json(json.loads(path.read_text()))
+
+
+def _write(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(path.suffix + '.tmp')
+    tmp.write_text(text)
+    tmp.replace(path)
+
+
+def settled(wear: list[float], tol: float) -> bool:
+    """Two cycle-to-cycle changes in a row below ``tol`` (relative)."""
+    if len(wear) < 3:
+        return False
+    return all(abs(wear[-i] - wear[-i - 1]) <= tol * abs(wear[-i]) for i in (1, 2))
+
+
+def run_level(
+    source: str, level: Level, max_cycles: int, tol: float, log: Any = sys.stderr
+) -> Record:
+    """Play ``level`` on to the periodic state (or ``max_cycles``), resuming from disk."""
+    from solver import Parameters, Solver, SolverState, annual_wear_rate
+    from solver.gait import cup_frame_inputs
+
+    P = Parameters(n_theta=level.nodes, n_phi=level.nodes, substeps=level.substeps, start='dry')
+    N, W, dt = cup_frame_inputs(P, samples_per_cycle=SAMPLES_PER_CYCLE, source=SOURCES[source])
+    s = Solver(P)
+    rec = load_record(source, level)
+    state_file = CHECKPOINTS / f'{source}-{level.name}.npz'
+    if rec is not None and rec.cycle_wear:
+        if not state_file.is_file():
+            print(f'{level.name}: record without its state, starting over', file=log)
+            rec = None
+        else:
+            with np.load(state_file) as z:
+                s.restore(SolverState.from_arrays(dict(z)))
+    if rec is None:
+        rec = Record(source, level, [], {}, {}, 0.0, False)
+    while not rec.done and len(rec.cycle_wear) < max_cycles:
+        t0 = time.perf_counter()
+        series: dict[str, list[Any]] = {k: [] for k in ('n', 'p_max', 'h_min', 'dV', 'full')}
+        for k in range(SAMPLES_PER_CYCLE):
+            r = s.step(load=N[k], omega=W[k], dt=dt)
+            series['n'].append([float(x) for x in r.eccentricity])
+            series['p_max'].append(r.p_max)
+            series['h_min'].append(r.h_min)
+            series['dV'].append(r.wear_volume_increment)
+            series['full'].append(r.full_film)
+        rec.seconds += time.perf_counter() - t0
+        rec.cycle_wear.append(annual_wear_rate(float(np.sum(series['dV']))))
+        if len(rec.cycle_wear) == 1:
+            rec.first = series
+        rec.latest = series
+        rec.done = settled(rec.cycle_wear, tol)
+        CHECKPOINTS.mkdir(parents=True, exist_ok=True)
+        tmp = state_file.with_suffix('.tmp.npz')
+        np.savez(tmp, **s.state.to_arrays())  # type: ignore[arg-type]
+        tmp.replace(state_file)
+        _write(record_path(source, level), json.dumps(rec.to_json()))
+        w = rec.cycle_wear
+        change = (w[-1] - w[-2]) / w[-1] if len(w) > 1 else float('nan')
+        print(
+            f'{source} {level.name}: cycle {len(w)} wear {w[-1]:.4g} mm^3/year '
+            f'(change {change:+.2%}), {rec.seconds / len(w):.0f} s/cycle'
+            + (' periodic' if rec.done else ''),
+            file=log,
+            flush=True,
+        )
+    return rec
+
+
+class Extrapolation(NamedTuple):
+    """Richardson extrapolation of a quantity from three levels with a constant ratio."""
+
+    values: tuple[float, float, float]
+    """Coarse, medium, fine."""
+    order: float
+    """Observed order p; nan when the differences are not monotone (no asymptotic range)."""
+    value: float
+    """Extrapolated value (the finest value when the order is nan)."""
+    error: float
+    """Error bar of ``value``: 1.25 |Q_inf - Q_fine| (Roache's safety factor for three
+    grids); without an order, see :func:`richardson`."""
+
+
+def richardson(
+    q1: float, q2: float, q3: float, h: tuple[float, float, float] = (4.0, 2.0, 1.0)
+) -> Extrapolation:
+    """Richardson extrapolation of coarse ``q1``, medium ``q2``, fine ``q3`` computed at the
+    spacings ``h`` (any unit; constant ratio or not).
+
+    The observed order p solves ``(q1 - q2) / (q2 - q3) = (h1^p - h2^p) / (h2^p - h3^p)``
+    (for a constant ratio r, ``p = log((q1 - q2) / (q2 - q3)) / log r``); it is accepted
+    between 0.3 and 6. Outside the asymptotic range the value is the finest one, and its error
+    bar is ``1.25 |q3 - q2|`` while the differences shrink (oscillating convergence), else
+    the spread of the three values."""
+    d1, d2 = q1 - q2, q2 - q3
+    if d2 == 0.0 and d1 == 0.0:
+        return Extrapolation((q1, q2, q3), math.inf, q3, 0.0)
+    h1, h2, h3 = h
+    if d1 * d2 > 0:
+        target = d1 / d2
+        ratio = lambda p: (h1**p - h2**p) / (h2**p - h3**p)
+        lo, hi = 0.3, 6.0
+        if ratio(lo) <= target <= ratio(hi):
+            for _ in range(100):
+                mid = 0.5 * (lo + hi)
+                lo, hi = (mid, hi) if ratio(mid) < target else (lo, mid)
+            p = 0.5 * (lo + hi)
+            q = q3 - d2 * h3**p / (h2**p - h3**p)
+            return Extrapolation((q1, q2, q3), p, q, 1.25 * abs(q - q3))
+    if abs(d2) < abs(d1):
+        return Extrapolation((q1, q2, q3), math.nan, q3, 1.25 * abs(d2))
+    spread = max(q1, q2, q3) - min(q1, q2, q3)
+    return Extrapolation((q1, q2, q3), math.nan, q3, spread)
+
+
+class Regimes(NamedTuple):
+    """Where one cycle's wear comes from (fractions of the cycle's wear volume)."""
+
+    wear: float
+    """mm^3/year of the cycle."""
+    contact: float
+    thin: float
+    """Open film with h < 2 Delta_b."""
+    film: float
+    thin_film_h: float
+    """Wear-weighted film thickness of the thin open nodes, m."""
+    film_h: float
+    """Wear-weighted film thickness of the thicker open nodes, m."""
+    contact_nodes: float
+    """Median number of nodes in contact per sample."""
+
+
+def regimes(source: str, level: Level) -> tuple[Regimes, Regimes | None]:
+    """The first cycle from rest and (when the level has a saved state) a periodic cycle."""
+    from solver import Parameters, Solver, SolverState, annual_wear_rate
+    from solver.gait import cup_frame_inputs
+    from solver.reynolds import area_weights
+
+    P = Parameters(n_theta=level.nodes, n_phi=level.nodes, substeps=level.substeps, start='dry')
+    N, W, dt = cup_frame_inputs(P, samples_per_cycle=SAMPLES_PER_CYCLE, source=SOURCES[source])
+
+    def cycle(s: Solver) -> Regimes:
+        A = area_weights(s.grid, P.cup_radius)
+        parts = np.zeros(3)
+        hw = np.zeros(3)
+        contact_nodes = []
+        for k in range(SAMPLES_PER_CYCLE):
+            before = s.state.wear_depth
+            r = s.step(load=N[k], omega=W[k], dt=dt)
+            dV = A * (r.wear_depth - before)
+            contact = r.contact_pressure > 0.0
+            thin = ~contact & (r.film < 2.0 * P.boundary_layer)
+            for i, m in enumerate((contact, thin, ~contact & ~thin)):
+                parts[i] += dV[m].sum()
+                hw[i] += (dV * r.film)[m].sum()
+            contact_nodes.append(int(contact.sum()))
+        total = parts.sum()
+        share = parts / total
+        return Regimes(
+            annual_wear_rate(float(total)),
+            float(share[0]),
+            float(share[1]),
+            float(share[2]),
+            float(hw[1] / parts[1]) if parts[1] > 0 else math.nan,
+            float(hw[2] / parts[2]) if parts[2] > 0 else math.nan,
+            float(np.median(contact_nodes)),
+        )
+
+    first = cycle(Solver(P))
+    state_file = CHECKPOINTS / f'{source}-{level.name}.npz'
+    rec = load_record(source, level)
+    if not state_file.is_file() or rec is None or not rec.done:
+        return first, None
+    s = Solver(P)
+    with np.load(state_file) as z:
+        s.restore(SolverState.from_arrays(dict(z)))
+    return first, cycle(s)
+
+
+def _main_args(argv: list[str] | None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(
+        prog='python -m bench.reference',
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    sub = p.add_subparsers(dest='command', required=True)
+    r = sub.add_parser('run')
+    r.add_argument('--source', choices=sorted(SOURCES), default='subject01')
+    r.add_argument('--levels', default='41x8,81x8,161x8,81x2,81x4,81x16')
+    r.add_argument('--max-cycles', type=int, default=40)
+    r.add_argument('--tol', type=float, default=0.01)
+    a = sub.add_parser('analyse')
+    a.add_argument('--source', choices=sorted(SOURCES), default='subject01')
+    g = sub.add_parser('regimes')
+    g.add_argument('--source', choices=sorted(SOURCES), default='subject01')
+    g.add_argument('--level', type=Level.parse, default=Level(81, 8))
+    return p.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _main_args(argv)
+    if args.command == 'run':
+        for text in args.levels.split(','):
+            run_level(args.source, Level.parse(text), args.max_cycles, args.tol)
+        return 0
+    if args.command == 'regimes':
+        print(
+            f'{args.source} {args.level.name}: | cycle | mm^3/year | in contact | open, h < 2 '
+            'Delta_b (wear-weighted h) | thicker film (wear-weighted h) | nodes in contact |'
+        )
+        print('|---|---|---|---|---|---|')
+        for name, r in zip(
+            ('first from rest', 'periodic'), regimes(args.source, args.level), strict=True
+        ):
+            if r is not None:
+                print(
+                    f'| {name} | {r.wear:.3g} | {r.contact:.0%} | {r.thin:.0%} '
+                    f'({r.thin_film_h * 1e9:.0f} nm) | {r.film:.0%} ({r.film_h * 1e9:.0f} nm) '
+                    f'| {r.contact_nodes:.0f} |'
+                )
+        return 0
+    from bench.reference_analysis import analyse
+
+    print(analyse(args.source))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

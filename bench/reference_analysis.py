@@ -1,0 +1,222 @@
+"""The analysis of :mod:`bench.reference`: observed orders, Richardson values and error bars
+of the reference quantities, written to ``bench/reference/<source>.json``.
+
+Space is extrapolated along three grids at the finest time step (8 substeps): 41, 81 and
+161 nodes a side for the first cycle (h halves), 41, 57 and 81 for the periodic state (h
+falls by about sqrt 2; the periodic state on 161 x 161 takes hours). Time is extrapolated
+along three time steps on one grid (2, 4, 8 substeps: dt halves; on 161 x 161 for the
+first cycle, on 81 x 81 for the periodic state). The value is the
+space extrapolation plus the time correction, the error bar the sum of both bars (errors
+assumed additive, ``E = C_h h^p + C_t dt^q``); outside the asymptotic range see
+:func:`bench.reference.richardson`. Where a level is missing the quantity is given per level
+only, with no extrapolated value.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import Any
+
+import numpy as np
+
+from bench.reference import RECORDS, Extrapolation, Level, Record, load_record, richardson
+
+SPACE = {
+    'first': (Level(41, 8), Level(81, 8), Level(161, 8)),
+    'periodic': (Level(41, 8), Level(57, 8), Level(81, 8)),
+}
+TIME = {
+    'first': (Level(161, 2), Level(161, 4), Level(161, 8)),
+    'periodic': (Level(81, 2), Level(81, 4), Level(81, 8)),
+}
+PER_STEP = ('p_max', 'h_min')
+
+
+def _h(levels: tuple[Level, ...], time: bool) -> tuple[float, float, float]:
+    """The spacings of a series: dt ~ 1/substeps in time, h = pi / (N - 1) in space."""
+    h = [1.0 / lv.substeps if time else lv.h for lv in levels]
+    return h[0], h[1], h[2]
+
+
+def _scalar(series: list[float], h: tuple[float, float, float]) -> dict[str, Any]:
+    e = richardson(series[0], series[1], series[2], h)
+    return {'values': list(e.values), 'order': e.order, 'value': e.value, 'error': e.error}
+
+
+def _combined(space: Extrapolation, time: Extrapolation) -> tuple[float, float]:
+    """The reference value and its error bar from a space and a time extrapolation."""
+    return space.value + (time.value - time.values[-1]), space.error + time.error
+
+
+def _per_step(
+    space: list[np.ndarray],
+    time: list[np.ndarray],
+    h_s: tuple[float, float, float],
+    h_t: tuple[float, float, float],
+) -> dict[str, Any]:
+    """Elementwise extrapolation of per-sample arrays (70,) or (70, 3)."""
+    shape = space[0].shape
+    value, error, p_s, p_t = (np.empty(shape) for _ in range(4))
+    for idx in np.ndindex(*shape):
+        a, b, c = (float(x[idx]) for x in space)
+        s = richardson(a, b, c, h_s)
+        a, b, c = (float(x[idx]) for x in time)
+        t = richardson(a, b, c, h_t)
+        value[idx], error[idx] = _combined(s, t)
+        p_s[idx], p_t[idx] = s.order, t.order
+    scale = np.linalg.norm(value, axis=-1) if value.ndim == 2 else np.abs(value)
+    rel = (np.linalg.norm(error, axis=-1) if error.ndim == 2 else error) / np.maximum(scale, 1e-300)
+    return {
+        'value': value.tolist(),
+        'error': error.tolist(),
+        'max_relative_error': float(np.max(rel)),
+        'median_order_space': _median(p_s),
+        'median_order_time': _median(p_t),
+        'asymptotic_fraction_space': float(np.mean(np.isfinite(p_s))),
+        'asymptotic_fraction_time': float(np.mean(np.isfinite(p_t))),
+    }
+
+
+def _median(orders: np.ndarray) -> float:
+    finite = orders[np.isfinite(orders)]
+    return float(np.median(finite)) if finite.size else math.nan
+
+
+def _cycle(rec: Record, which: str) -> dict[str, np.ndarray]:
+    c = rec.first if which == 'first' else rec.latest
+    return {k: np.asarray(c[k], dtype=float) for k in ('n', *PER_STEP)}
+
+
+def analyse(source: str) -> str:
+    """Write ``bench/reference/<source>.json`` from the level records; return a table."""
+    levels = {*SPACE['first'], *SPACE['periodic'], *TIME['first'], *TIME['periodic']}
+    records = {lv: load_record(source, lv) for lv in levels}
+    have = {lv for lv, r in records.items() if r is not None}
+    out: dict[str, Any] = {'source': source, 'levels': {}}
+    for lv in sorted(have):
+        r = records[lv]
+        assert r is not None
+        out['levels'][lv.name] = {
+            'cycle_wear_mm3_per_year': r.cycle_wear,
+            'periodic': r.done,
+            'seconds_per_cycle': r.seconds / max(len(r.cycle_wear), 1),
+        }
+    lines = [f'reference for {source} (mm^3/year; orders in h and in dt)', '']
+    for which in ('first', 'periodic'):
+        space = [records[lv] for lv in SPACE[which]]
+        time = [records[lv] for lv in TIME[which]]
+        h_s, h_t = _h(SPACE[which], False), _h(TIME[which], True)
+        entry: dict[str, Any] = {}
+        ok = all(r is not None for r in (*space, *time)) and (
+            which == 'first' or all(r is not None and r.done for r in (*space, *time))
+        )
+        if ok:
+            sp = [r for r in space if r is not None]
+            tm = [r for r in time if r is not None]
+            wear = [r.cycle_wear[0] if which == 'first' else r.cycle_wear[-1] for r in sp]
+            wear_t = [r.cycle_wear[0] if which == 'first' else r.cycle_wear[-1] for r in tm]
+            s = richardson(wear[0], wear[1], wear[2], h_s)
+            t = richardson(wear_t[0], wear_t[1], wear_t[2], h_t)
+            value, error = _combined(s, t)
+            entry['wear'] = {
+                'space': _scalar(wear, h_s),
+                'time': _scalar(wear_t, h_t),
+                'value': value,
+                'error': error,
+            }
+            cycles_s = [_cycle(r, 'first' if which == 'first' else 'latest') for r in sp]
+            cycles_t = [_cycle(r, 'first' if which == 'first' else 'latest') for r in tm]
+            for key in ('n', *PER_STEP):
+                entry[key] = _per_step(
+                    [c[key] for c in cycles_s], [c[key] for c in cycles_t], h_s, h_t
+                )
+            names = '/'.join(lv.name for lv in SPACE[which])
+            lines.append(
+                f'{which} cycle wear: {value:.3f} +- {error:.3f} (space {names}: '
+                f'{", ".join(f"{x:.3f}" for x in wear)}, order {s.order:.2f}; time '
+                f'{"/".join(lv.name for lv in TIME[which])}: '
+                f'{", ".join(f"{x:.3f}" for x in wear_t)}, order {t.order:.2f})'
+            )
+            for key in ('n', *PER_STEP):
+                e = entry[key]
+                lines.append(
+                    f'  {key}: max relative error bar {e["max_relative_error"]:.2e}, median '
+                    f'orders {e["median_order_space"]:.2f} (h), {e["median_order_time"]:.2f} '
+                    f'(dt), in the asymptotic range at {e["asymptotic_fraction_space"]:.0%} / '
+                    f'{e["asymptotic_fraction_time"]:.0%} of the samples'
+                )
+        else:
+            missing = [
+                lv.name
+                for lv in (*SPACE[which], *TIME[which])
+                if lv not in have
+                or (
+                    which == 'periodic' and not records[lv].done  # type: ignore[union-attr]
+                )
+            ]
+            entry['missing'] = missing
+            lines.append(f'{which} cycle: no extrapolation, levels missing: {missing}')
+        out[which] = entry
+    lines.append('')
+    lines.append('| level | cycles | periodic | wear per cycle (first, ..., last) | s/cycle |')
+    lines.append('|---|---|---|---|---|')
+    for name, lv in out['levels'].items():
+        w = lv['cycle_wear_mm3_per_year']
+        shown = ', '.join(f'{x:.3g}' for x in (w if len(w) <= 6 else [*w[:3], *w[-3:]]))
+        lines.append(
+            f'| {name} | {len(w)} | {lv["periodic"]} | {shown} | {lv["seconds_per_cycle"]:.0f} |'
+        )
+    path = RECORDS / f'{source}.json'
+    path.write_text(json.dumps(out, indent=1, allow_nan=True))
+    return '\n'.join(lines)
+
+
+def reference_values(source: str = 'subject01') -> dict[str, Any]:
+    """The analysis file of ``source`` (``bench/reference/<source>.json``)."""
+    path = RECORDS / f'{source}.json'
+    if not path.is_file():
+        msg = f'{path}: no reference analysis; run python -m bench.reference analyse'
+        raise FileNotFoundError(msg)
+    data: dict[str, Any] = json.loads(path.read_text())
+    return data
+
+
+def finest(source: str, which: str) -> Record:
+    """The record of the finest level that has ``which`` ('first': any; 'periodic': a
+    settled one), by nodes and then substeps."""
+    found = []
+    for path in RECORDS.glob(f'{source}-*x*.json'):
+        r = Record.from_json(json.loads(path.read_text()))
+        if r.cycle_wear and (which == 'first' or r.done):
+            found.append(r)
+    if not found:
+        msg = f'no {which} reference record for {source} in {RECORDS}'
+        raise FileNotFoundError(msg)
+    return max(found, key=lambda r: (r.level.nodes, r.level.substeps))
+
+
+def reference_cycle(which: str, source: str = 'subject01') -> dict[str, Any]:
+    """The reference cycle ``which`` ('first' from rest, or 'periodic'): per sample n (70, 3),
+    p_max and h_min, and the cycle's wear (mm^3/year), with ``basis`` saying what it is:
+    the Richardson extrapolation where the analysis has one, else the finest level."""
+    path = RECORDS / f'{source}.json'
+    if path.is_file():
+        entry = json.loads(path.read_text()).get(which, {})
+        if 'wear' in entry:
+            return {
+                'n': entry['n']['value'],
+                'p_max': entry['p_max']['value'],
+                'h_min': entry['h_min']['value'],
+                'wear': entry['wear']['value'],
+                'basis': 'Richardson extrapolation in space and time',
+            }
+    r = finest(source, which)
+    c = r.first if which == 'first' else r.latest
+    return {
+        'n': c['n'],
+        'p_max': c['p_max'],
+        'h_min': c['h_min'],
+        'wear': r.cycle_wear[0] if which == 'first' else r.cycle_wear[-1],
+        'basis': f'the finest level, {r.level.name} (not extrapolated)',
+    }

@@ -1,0 +1,69 @@
+"""The converged reference of ``bench.reference``: Richardson extrapolation, the committed
+records, and a coarse level regenerated from nothing and by resuming."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import bench.reference as reference
+from bench.reference import Level, richardson, run_level, settled
+from bench.reference_analysis import reference_cycle
+
+
+def test_richardson_recovers_a_known_limit_and_order() -> None:
+    # q = 1 + 2 h^2 on halving h: order 2, limit 1
+    e = richardson(1 + 2 * 0.4**2, 1 + 2 * 0.2**2, 1 + 2 * 0.1**2, (0.4, 0.2, 0.1))
+    assert e.order == pytest.approx(2.0, abs=1e-9) and e.value == pytest.approx(1.0, abs=1e-12)
+    # a non-constant ratio (41, 57, 81 nodes) and order 1.5
+    h = (math.pi / 40, math.pi / 56, math.pi / 80)
+    q1, q2, q3 = (3.0 - 5.0 * x**1.5 for x in h)
+    e = richardson(q1, q2, q3, h)
+    assert e.order == pytest.approx(1.5, abs=1e-6) and e.value == pytest.approx(3.0, abs=1e-9)
+    assert e.error == pytest.approx(1.25 * abs(e.value - e.values[2]))
+
+
+def test_outside_the_asymptotic_range_the_bar_is_honest() -> None:
+    oscillating = richardson(23.6, 22.0, 22.3)
+    assert math.isnan(oscillating.order) and oscillating.value == 22.3
+    assert oscillating.error == pytest.approx(1.25 * 0.3)
+    diverging = richardson(1.0, 2.0, 4.0)
+    assert math.isnan(diverging.order) and diverging.error == pytest.approx(3.0)
+
+
+def test_settled_needs_two_small_changes_in_a_row() -> None:
+    assert not settled([10.0, 5.0], 0.01)
+    assert not settled([10.0, 5.0, 4.99], 0.01)
+    assert settled([10.0, 5.0, 4.99, 4.985], 0.01)
+
+
+def test_the_committed_reference_loads_and_is_consistent() -> None:
+    first = reference_cycle('first')
+    n, p_max = np.asarray(first['n']), np.asarray(first['p_max'])
+    assert n.shape == (reference.SAMPLES_PER_CYCLE, 3) and p_max.shape == (70,)
+    assert np.all(p_max > 1e6) and np.all(np.linalg.norm(n, axis=1) > 0.5)
+    data = json.loads((reference.RECORDS / 'subject01.json').read_text())
+    wear = data['first']['wear']
+    # the extrapolated value lies within its bar of the finest grid's
+    assert abs(wear['value'] - wear['space']['values'][-1]) <= wear['error']
+    assert first['wear'] == wear['value']
+
+
+def test_a_coarse_level_regenerates_from_nothing_and_by_resuming(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    committed = reference.load_record('subject01', Level(21, 2))
+    assert committed is not None and len(committed.cycle_wear) >= 2
+    monkeypatch.setattr(reference, 'RECORDS', tmp_path / 'records')
+    monkeypatch.setattr(reference, 'CHECKPOINTS', tmp_path / 'states')
+    log = (tmp_path / 'log.txt').open('w')
+    run_level('subject01', Level(21, 2), max_cycles=1, tol=0.01, log=log)
+    again = run_level('subject01', Level(21, 2), max_cycles=2, tol=0.01, log=log)  # resumes
+    assert again.cycle_wear == pytest.approx(committed.cycle_wear[:2], rel=1e-9)
+    assert np.allclose(again.first['n'], committed.first['n'], rtol=1e-9, atol=0)
+    assert np.allclose(again.first['p_max'], committed.first['p_max'], rtol=1e-9, atol=0)
+    assert (tmp_path / 'states' / 'subject01-21x2.npz').is_file()
