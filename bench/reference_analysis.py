@@ -55,7 +55,12 @@ def _per_step(
     h_s: tuple[float, float, float],
     h_t: tuple[float, float, float],
 ) -> dict[str, Any]:
-    """Elementwise extrapolation of per-sample arrays (70,) or (70, 3)."""
+    """Per-sample arrays (70,) or (70, 3): the reference value is the finest level's (finest
+    in space and time), its error bar the distance to the elementwise extrapolation (plus
+    that extrapolation's own bar). Extrapolating sample by sample is not used as the value:
+    where p_t has its kink at the contact edge the nodal maximum converges erratically, and
+    an observed order far below the scheme's would move a value by several times the last
+    difference."""
     shape = space[0].shape
     value, error, p_s, p_t = (np.empty(shape) for _ in range(4))
     for idx in np.ndindex(*shape):
@@ -63,7 +68,9 @@ def _per_step(
         s = richardson(a, b, c, h_s)
         a, b, c = (float(x[idx]) for x in time)
         t = richardson(a, b, c, h_t)
-        value[idx], error[idx] = _combined(s, t)
+        extrapolated, bar = _combined(s, t)
+        value[idx] = float(space[-1][idx])
+        error[idx] = abs(extrapolated - value[idx]) + bar
         p_s[idx], p_t[idx] = s.order, t.order
     scale = np.linalg.norm(value, axis=-1) if value.ndim == 2 else np.abs(value)
     rel = (np.linalg.norm(error, axis=-1) if error.ndim == 2 else error) / np.maximum(scale, 1e-300)
@@ -71,6 +78,7 @@ def _per_step(
         'value': value.tolist(),
         'error': error.tolist(),
         'max_relative_error': float(np.max(rel)),
+        'median_relative_error': float(np.median(rel)),
         'median_order_space': _median(p_s),
         'median_order_time': _median(p_t),
         'asymptotic_fraction_space': float(np.mean(np.isfinite(p_s))),
@@ -141,7 +149,8 @@ def analyse(source: str) -> str:
             for key in ('n', *PER_STEP):
                 e = entry[key]
                 lines.append(
-                    f'  {key}: max relative error bar {e["max_relative_error"]:.2e}, median '
+                    f'  {key}: relative error bar {e["median_relative_error"]:.1e} (median over '
+                    f'the samples), {e["max_relative_error"]:.1e} (largest); median '
                     f'orders {e["median_order_space"]:.2f} (h), {e["median_order_time"]:.2f} '
                     f'(dt), in the asymptotic range at {e["asymptotic_fraction_space"]:.0%} / '
                     f'{e["asymptotic_fraction_time"]:.0%} of the samples'

@@ -59,11 +59,19 @@ def _vec(v: Any) -> Array:
     return np.array([v.x, v.y, v.z], dtype=float)
 
 
-def sample_from_messages(wrench: Any, twist: Any) -> Sample:
+def sample_from_messages(wrench: Any, twist: Any, frame: str = HIP_FRAME) -> Sample:
     """A paired ``WrenchStamped`` and ``TwistStamped`` -> :class:`Sample`.
 
-    Raises :class:`HipMehlError` for a non-finite component (naming the topic field).
+    Raises :class:`HipMehlError` for a header in another frame than ``frame`` (naming both)
+    or a non-finite component (naming the topic field).
     """
+    for name, m in (('wrench', wrench), ('twist', twist)):
+        if m.header.frame_id != frame:
+            msg = (
+                f'{name} frame_id {m.header.frame_id!r} at stamp {stamp_ns(m.header.stamp)} ns '
+                f'is not the input frame {frame!r}: the node takes hip-frame samples only'
+            )
+            raise HipMehlError(msg)
     force = _vec(wrench.wrench.force)
     omega = _vec(twist.twist.angular)
     for name, v in (('wrench.force', force), ('twist.angular', omega)):

@@ -65,12 +65,17 @@ NODE_DEFAULTS: dict[str, Any] = {
     'max_dt': 0.25,
     'checkpoint': '',
     'checkpoint_every': 70,
+    'input_frame': 'hip',
+    'max_load': 20000.0,
 }
 """The node's own parameters: topics, QoS depth, pairing tolerance (s), dt of the first
 sample (s), the gait period used for the annual wear projection (s), the most paired
 samples that may wait for the solver, the longest gap between samples (s) still taken
-as one time step (a longer one is a dropout: the step after it uses ``first_dt``), and the
-checkpoint file (empty: none) with the number of steps between its writes."""
+as one time step (a longer one is a dropout: the step after it uses ``first_dt``), the
+checkpoint file (empty: none) with the number of steps between its writes, the frame_id the
+inputs must carry, and the largest load magnitude taken (N; about 8 times a heavy person's
+weight, above the hip's in-vivo peaks of 2.5-9 times body weight): a sample beyond it is
+answered with an error and leaves the state alone."""
 
 
 def _seconds(value: Any) -> bool:
@@ -88,6 +93,8 @@ NODE_CHECKS: dict[str, tuple[Callable[[Any], bool], str]] = {
     'cycle_period': (lambda v: _seconds(v) and v > 0, 'a positive number of seconds'),
     'max_backlog': (_count, 'a positive number of samples'),
     'checkpoint_every': (_count, 'a positive number of samples'),
+    'max_load': (lambda v: _seconds(v) and v > 0, 'a positive force in newtons'),
+    'input_frame': (lambda v: isinstance(v, str) and bool(v), 'a non-empty frame_id'),
 }
 """What each checked node parameter must be: (test, description for the reason)."""
 BEHIND_WARNING_S = 1.0
@@ -387,7 +394,8 @@ class MehlNode(Node):
         """Solver and node parameters (what reproduces a run)."""
         P = P or self.solver.parameters
         node = {k: self.get_parameter(k).value for k in NODE_DEFAULTS}
-        return {'solver': P.to_dict(), 'node': node, 'frames': {'input': 'hip', 'output': 'cup'}}
+        frames = {'input': str(self.get_parameter('input_frame').value), 'output': 'cup'}
+        return {'solver': P.to_dict(), 'node': node, 'frames': frames}
 
     def _publish_config(self, P: Parameters | None = None) -> None:
         m = self._msg('std_msgs/msg/String')()
@@ -424,10 +432,21 @@ class MehlNode(Node):
             self._enqueue(wrench, twist)
 
     def _drop_older_than(self, ns: int) -> None:
-        for name, buf in (('wrench', self._wrenches), ('twist', self._twists)):
+        """Answer the samples older than ``ns`` that found no partner: a later pair has
+        formed, so theirs will not come (they are in a recording all the same)."""
+        tol = float(self.get_parameter('sync_tolerance').value)
+        for name, other, buf in (
+            ('wrench', 'twist', self._wrenches),
+            ('twist', 'wrench', self._twists),
+        ):
             for k in [k for k in buf if k < ns]:
                 del buf[k]
-                self.get_logger().warning(f'unpaired {name} at stamp {k} ns dropped')
+                self._answer_error(
+                    k,
+                    f'unpaired {name}: no {other} within sync_tolerance = {tol:g} s of its '
+                    f'stamp before the pair at {ns} ns; not solved',
+                    time.perf_counter(),
+                )
 
     # --- one step --------------------------------------------------------------------
 
@@ -443,7 +462,16 @@ class MehlNode(Node):
         dt = first_dt if self._last_ns is None or dropout else gap
         N_ref = omega = np.full(3, math.nan)
         try:
-            sample = convert.sample_from_messages(wrench, twist)
+            sample = convert.sample_from_messages(
+                wrench, twist, str(self.get_parameter('input_frame').value)
+            )
+            max_load = float(self.get_parameter('max_load').value)
+            if float(np.linalg.norm(sample.force)) > max_load:
+                msg = (
+                    f'|wrench.force| = {np.linalg.norm(sample.force):.1f} N at stamp {ns} ns is '
+                    f'above max_load = {max_load:g} N: not solved'
+                )
+                raise HipMehlError(msg)
             N_ref = hip_to_cup(sample.force, P.inclination, P.anteversion)
             omega = hip_to_cup(sample.omega, P.inclination, P.anteversion)
             if self._last_ns is not None and ns <= self._last_ns:

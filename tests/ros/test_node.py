@@ -160,6 +160,46 @@ def test_a_bad_sample_is_answered_and_loses_nothing(setup) -> None:
     assert len(probe.got['/mehl/pressure']) == 2
 
 
+def test_a_wrong_frame_and_an_overload_are_answered_and_change_nothing(setup) -> None:
+    node, probe, spin = setup
+    probe.send(1_000_000_000, LOAD, OMEGA)
+    spin.until(lambda: len(probe.got['/mehl/state']) == 1)
+    before = node.solver.state.to_arrays()
+    w, t = convert.input_messages(
+        convert.Sample(1_015_700_000, np.asarray(LOAD, float), np.asarray(OMEGA, float))
+    )
+    w.header.frame_id = 'world'
+    probe.wrench.publish(w)
+    probe.twist.publish(t)
+    probe.send(1_031_400_000, [0.0, 25_000.0, 0.0], OMEGA)  # beyond max_load (20 kN)
+    spin.until(lambda: len(probe.got['/mehl/state']) == 3 and len(probe.got['/diagnostics']) == 3)
+    frame, overload = probe.got['/mehl/state'][1:]
+    assert not frame.converged and "frame_id 'world'" in frame.error
+    assert "input frame 'hip'" in frame.error
+    assert not overload.converged and 'above max_load = 20000 N' in overload.error
+    after = node.solver.state.to_arrays()
+    assert all(np.array_equal(before[k], after[k]) for k in before)
+    probe.send(1_047_100_000, [0.0, 0.0, 0.0], OMEGA)  # swing: no load at all is fine
+    spin.until(lambda: len(probe.got['/mehl/state']) == 4)
+    assert probe.got['/mehl/state'][-1].converged
+
+
+def test_an_unpaired_sample_is_answered_with_the_reason(setup) -> None:
+    node, probe, spin = setup
+    # a wrench whose twist comes 3 ms off (sync_tolerance 0): no partner
+    probe.send(1_000_000_000, LOAD, OMEGA, twist_ns=1_003_000_000)
+    probe.send(1_015_700_000, LOAD, OMEGA)  # a pair forms after them
+    spin.until(lambda: len(probe.got['/mehl/state']) == 3 and len(probe.got['/diagnostics']) == 3)
+    states = probe.got['/mehl/state']
+    unpaired = sorted(m.error for m in states if not m.converged)
+    assert len(unpaired) == 2
+    assert unpaired[0].startswith('unpaired twist: no wrench within sync_tolerance = 0 s')
+    assert unpaired[1].startswith('unpaired wrench: no twist within sync_tolerance = 0 s')
+    assert sum(m.converged for m in states) == 1 and node.steps == 1
+    stamps = sorted(convert.stamp_ns(m.header.stamp) for m in states if not m.converged)
+    assert stamps == [1_000_000_000, 1_003_000_000]
+
+
 def _stream(probe: Probe, stamps: list[int], period: float) -> threading.Thread:
     """Publish a sample per ``period`` (s) from a thread of its own, as an implant stream
     does, whatever the node's executor is doing."""
@@ -366,6 +406,10 @@ def test_parameters_are_validated_with_a_reason(context) -> None:
         assert not r.successful and 'read-only' in r.reason
         r = node.set_parameters([Parameter('max_dt', value=0.0)])[0]
         assert not r.successful and 'max_dt = 0.0: must be a positive number of seconds' in r.reason
+        r = node.set_parameters([Parameter('max_load', value=-1.0)])[0]
+        assert not r.successful and 'max_load = -1.0: must be a positive force' in r.reason
+        r = node.set_parameters([Parameter('grid_grading', value=2.0)])[0]
+        assert not r.successful and 'read-only' in r.reason
         assert node.solver.parameters == Parameters(n_theta=11, n_phi=11)
         assert node.set_parameters([Parameter('clearance', value=80e-6)])[0].successful
         assert node.solver.parameters.clearance == 80e-6
