@@ -16,8 +16,9 @@ Each setting plays subject01 at 70 samples per cycle from rest (``start='dry'``)
 cycle, then cycles until the wear per cycle changes by less than 1 % twice in a row (or
 ``--max-cycles``); the last cycle is the periodic one. For both it reports the largest
 relative error over the cycle of n and p_max and of h_min, the relative error of the cycle's
-wear, and the median and p95 wall time per sample of the periodic cycle (one process, one
-core; times on a shared machine: compare within one run). It prints one table and writes
+wear, the median and p95 wall time per sample of the periodic cycle, and the resident memory
+after each cycle (each setting in a fresh process, one core; times on a shared machine:
+compare within one run). It prints one table and writes
 ``precision.png`` (error against time per sample, log-log, one line per family) and
 ``precision.json`` into ``--out``. The JSON keeps each setting's cycles, so that
 ``--rescore`` scores them again against an updated reference without playing them again.
@@ -28,6 +29,7 @@ from __future__ import annotations
 import argparse
 import json
 import re
+import resource
 import sys
 import time
 from pathlib import Path
@@ -125,20 +127,46 @@ def measure(setting: Setting, max_cycles: int, log: Any = sys.stderr) -> dict[st
     if warm is not s:
         warm.restore(s.state)
     wear = [first.wear]
+    rss = [_rss_mb()]
     last = first
     while not settled(wear, 0.01) and len(wear) < max_cycles:
         last = _play(warm, N, W, dt)
         wear.append(last.wear)
+        rss.append(_rss_mb())
     if warm is not s:  # the timed periodic cycle with the setting's own algorithm
         s.restore(warm.state)
         last = _play(s, N, W, dt)
         wear.append(last.wear)
+        rss.append(_rss_mb())
     print(
         f'{setting.name}: {len(wear)} cycles, wear {wear[0]:.3g} ... {wear[-1]:.3g}',
         file=log,
         flush=True,
     )
-    return {'first': first, 'periodic': last, 'cycles': len(wear), 'settled': settled(wear, 0.01)}
+    return {
+        'first': first,
+        'periodic': last,
+        'cycles': len(wear),
+        'settled': settled(wear, 0.01),
+        'rss_mb': rss,
+        'peak_rss_mb': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+    }
+
+
+def _rss_mb() -> float:
+    """Resident memory of this process now, MB."""
+    with open('/proc/self/statm') as f:
+        return int(f.read().split()[1]) * resource.getpagesize() / 2**20
+
+
+def measure_alone(setting: Setting, max_cycles: int) -> dict[str, Any]:
+    """:func:`measure` in a fresh process of its own (times and memory of one setting,
+    nothing left over from the one before)."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context('spawn')) as pool:
+        return pool.submit(measure, setting, max_cycles).result()
 
 
 def errors(c: Cycle, ref: dict[str, Any]) -> dict[str, float]:
@@ -188,6 +216,8 @@ def _row(st: Setting, m: dict[str, Any], ref: dict[str, Any]) -> dict[str, Any]:
         'median_ms': float(np.median(sec)),
         'p95_ms': float(np.percentile(sec, 95)),
         'median_ms_first': float(np.median(m['first'].seconds * 1e3)),
+        'rss_mb': m.get('rss_mb', []),
+        'peak_rss_mb': m.get('peak_rss_mb', float('nan')),
         **e,
         'raw': {w: _cycle_json(m[w]) for w in ('first', 'periodic')},
     }
@@ -201,8 +231,15 @@ def _line(r: dict[str, Any]) -> str:
         f'| {f["h_min"]:.1e} / {q["h_min"]:.1e} '
         f'| {f["wear"]:.1%} / {q["wear"]:.1%} ({r["wear_first"]:.3g} / '
         f'{r["wear_periodic"]:.3g}) | {r["median_ms_first"]:.1f} | {r["median_ms"]:.1f} '
-        f'| {r["p95_ms"]:.1f} |'
+        f'| {r["p95_ms"]:.1f} | {_rss_text(r)} |'
     )
+
+
+def _rss_text(r: dict[str, Any]) -> str:
+    rss = r.get('rss_mb') or []
+    if not rss:
+        return '-'
+    return f'{rss[0]:.0f} -> {rss[-1]:.0f} ({r["peak_rss_mb"]:.0f})'
 
 
 def _plot(rows: list[dict[str, Any]], path: Path) -> None:
@@ -249,20 +286,25 @@ def main(argv: list[str] | None = None) -> int:
     print(
         '| setting | cycles | n first / periodic | p_max first / periodic | '
         'h_min first / periodic | wear first / periodic (mm^3/year) | median ms first | '
-        'median ms periodic | p95 ms periodic |'
+        'median ms periodic | p95 ms periodic | RSS MB first -> last cycle (peak) |'
     )
-    print('|---|---|---|---|---|---|---|---|---|')
+    print('|---|---|---|---|---|---|---|---|---|---|')
     rows = []
     if a.rescore:
         old = json.loads((a.out / 'precision.json').read_text())['rows']
         for r in old:
             m = {w: _cycle_from_json(r['raw'][w]) for w in ('first', 'periodic')}
-            m.update(cycles=r['cycles'], settled=r['settled'])
+            m.update(
+                cycles=r['cycles'],
+                settled=r['settled'],
+                rss_mb=r.get('rss_mb', []),
+                peak_rss_mb=r.get('peak_rss_mb', float('nan')),
+            )
             rows.append(_row(Setting.parse(r['setting']), m, ref))
             print(_line(rows[-1]), flush=True)
     else:
         for st in (Setting.parse(x) for x in a.settings.split(',')):
-            rows.append(_row(st, measure(st, a.max_cycles), ref))
+            rows.append(_row(st, measure_alone(st, a.max_cycles), ref))
             print(_line(rows[-1]), flush=True)
     a.out.mkdir(parents=True, exist_ok=True)
     (a.out / 'precision.json').write_text(

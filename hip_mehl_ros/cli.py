@@ -1,4 +1,5 @@
-"""``hip-mehl``: make-bag, replay, node, report, bag info|echo|export|repair, bridge."""
+"""``hip-mehl``: make-bag, replay, node, report, study clearance, bag info|echo|export|repair,
+bridge."""
 
 from __future__ import annotations
 
@@ -128,6 +129,13 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument('results', type=Path)
     rep.add_argument('--out', type=Path, default=None, help='default <results>/report')
 
+    st = sub.add_parser('study', help="the paper's studies")
+    ssub = st.add_subparsers(dest='study', required=True)
+    sc = ssub.add_parser('clearance', help='eq. (45) for c = 80, 100, 120, 140 um (Figs. 21-22)')
+    sc.add_argument('--grid', type=int, default=61, help='nodes a side, odd (default 61)')
+    sc.add_argument('--steps', type=int, default=20, help='time steps of the ramp (default 20)')
+    sc.add_argument('--out', type=Path, default=Path('results/clearance'))
+
     bg = sub.add_parser('bag', help='inspect a bag')
     bsub = bg.add_subparsers(dest='bag_command', required=True)
     bi = bsub.add_parser('info', help='topics, types, counts, time range, metadata')
@@ -196,6 +204,18 @@ def _run(args: argparse.Namespace) -> int:
 
         page = report(args.results, args.out)
         print(f'wrote {page} and its figures')
+        return 0
+    if args.command == 'study':
+        from hip_mehl_ros.report import clearance_figures
+        from solver.clearance import CLEARANCES, run_case, table
+
+        if args.grid < 5 or args.grid % 2 == 0 or args.steps < 1:
+            msg = f'--grid {args.grid} --steps {args.steps}: need an odd grid >= 5 and >= 1 step'
+            raise HipMehlError(msg)
+        cases = [run_case(c, args.grid, args.steps) for c in CLEARANCES]
+        print(table(cases))
+        for path in clearance_figures(cases, args.out):
+            print(f'wrote {path}')
         return 0
     if args.command == 'bag':
         from hip_mehl_ros import bags

@@ -185,3 +185,41 @@ th{{text-align:left;padding-right:1em}} img{{max-width:100%}}</style></head><bod
 <h2>Provenance</h2><table>{table(sorted(prov.items()))}</table>
 </body></html>
 """
+
+
+def clearance_figures(cases: list[Any], out: str | Path) -> list[Path]:
+    """Figs. 21-22 of the eq. (45) study (:func:`solver.clearance.run_case` cases):
+    pressure, gap and wear profiles in the rotation plane, and the load components against
+    the clearance. Returns the PNG paths."""
+    plt = _pyplot()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    fig, axes = plt.subplots(3, 1, figsize=(7, 7.5), sharex=True, constrained_layout=True)
+    for c in cases:
+        label = f'c = {c.clearance * 1e6:.0f} um'
+        phi = np.degrees(c.phi)
+        axes[0].plot(phi, c.pressure / 1e6, label=label)
+        axes[1].plot(phi, c.gap * 1e6, label=label)
+        axes[2].plot(phi, c.wear * 1e15, label=label)
+    axes[0].set_ylabel('total pressure (MPa)')
+    axes[0].set_title('eq. (45): rotation plane theta = 90 deg, end of the ramp')
+    axes[1].set_ylabel('film thickness (um)')
+    axes[1].set_ylim(0.0, 3.0 * max(float(np.min(c.gap)) for c in cases) * 1e6)
+    axes[2].set_ylabel('linear wear (1e-15 m)')
+    axes[2].set_xlabel('phi (deg)')
+    axes[0].legend(fontsize=8)
+    profiles = out / 'clearance_profiles.png'
+    fig.savefig(profiles, dpi=100)
+    plt.close(fig)
+    fig, a = plt.subplots(figsize=(6, 4), constrained_layout=True)
+    c_um = [c.clearance * 1e6 for c in cases]
+    for k, name in enumerate('xyz'):
+        a.plot(c_um, [c.result.load[k] for c in cases], 'o-', label=f'N_{name}')
+    a.set_xlabel('radial clearance c (um)')
+    a.set_ylabel('load (N)')
+    a.set_title('eq. (45): load components against the clearance')
+    a.legend()
+    loads = out / 'clearance_loads.png'
+    fig.savefig(loads, dpi=100)
+    plt.close(fig)
+    return [profiles, loads]

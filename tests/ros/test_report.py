@@ -73,3 +73,20 @@ def test_bad_input_is_named_without_a_traceback(
     assert 'no /mehl/state topic; not a hip-mehl results bag' in capsys.readouterr().err
     assert main(['report', str(tmp_path / 'missing')]) == 2
     assert 'missing' in capsys.readouterr().err
+
+
+def test_study_clearance_prints_the_trends_and_writes_figs_21_22(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(['study', 'clearance', '--grid', '21', '--steps', '5', '--out', str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    rows = [line.split('|')[1:-1] for line in out.splitlines() if line.startswith('| ')][1:]
+    c = [float(r[0]) for r in rows]
+    p_max = [float(r[1]) for r in rows]
+    N_x = [float(r[2]) for r in rows]
+    assert c == [80.0, 100.0, 120.0, 140.0]
+    assert np.all(np.diff(p_max) > 0) and np.all(np.diff(N_x) < 0)  # the paper's trends
+    for name in ('clearance_profiles.png', 'clearance_loads.png'):
+        assert _png_size(tmp_path / name)[0] >= 500
+    assert main(['study', 'clearance', '--grid', '20']) == 2
+    assert 'need an odd grid' in capsys.readouterr().err

@@ -7,22 +7,12 @@ import numpy as np
 import pytest
 
 from solver import Parameters, Solver, StepResult
-
-CLEARANCES = (80e-6, 100e-6, 120e-6, 140e-6)
-
-
-def run_eq45(clearance: float, n_nodes: int = 31, steps: int = 10) -> tuple[Solver, StepResult]:
-    s = Solver(Parameters(n_theta=n_nodes, n_phi=n_nodes, clearance=clearance))
-    for k in range(1, steps + 1):
-        r = s.step(
-            eccentricity=[0.0, 1.1 * k / steps, 0.0], omega=[0.0, 0.0, 500.0], dt=0.1 / steps
-        )
-    return s, r
+from solver.clearance import CLEARANCES, run_case, table
 
 
 @pytest.fixture(scope='module')
 def study() -> dict[float, tuple[Solver, StepResult]]:
-    return {c: run_eq45(c) for c in CLEARANCES}
+    return {c: run_case(c, nodes=31, steps=10)[1:3] for c in CLEARANCES}
 
 
 def test_peak_pressure_grows_and_n_x_falls_with_clearance(study) -> None:
@@ -55,3 +45,14 @@ def test_minimum_film_sits_at_the_exit_of_the_deformed_zone(study) -> None:
         rise = j_peak - deformed.min()
         fall = deformed.max() - j_peak
         assert rise >= fall
+
+
+def test_the_table_and_the_rotation_plane_profiles() -> None:
+    case = run_case(100e-6, nodes=21, steps=5)
+    i = 10
+    assert np.array_equal(case.pressure, case.result.total_pressure[i])
+    assert case.phi_of_h_min > case.phi_of_p_max  # the minimum film lies downstream
+    text = table([case])
+    assert text.splitlines()[2].startswith('| 100 | ')
+    with pytest.raises(ValueError, match='nodes = 20: must be odd'):
+        run_case(100e-6, nodes=20)
