@@ -2,14 +2,14 @@
 and time steps, and their Richardson extrapolation.
 
     python -m bench.reference run [--source subject01|iso] [--levels 41x8,81x8,161x8]
-                                  [--max-cycles 40] [--tol 0.01]
+                                  [--max-cycles 40] [--tol 0.01] [--times 2]
     python -m bench.reference analyse [--source subject01|iso]
     python -m bench.reference regimes [--source subject01|iso] [--level 81x8]
 
 ``run`` plays each level (``NxK``: N x N nodes, K backward-Euler substeps per sample, 70
 samples per cycle, Table 1 parameters, rest start ``start='dry'``) cycle after cycle until
-the wear per cycle changes by less than ``--tol`` for two cycles in a row, or
-``--max-cycles``. It is resumable: after every cycle the solver state goes to
+the wear per cycle changes by less than ``--tol`` for ``--times`` cycles in a row (default
+2), or ``--max-cycles``. It is resumable: after every cycle the solver state goes to
 ``build/reference/`` (not committed) and the record of the level to
 ``bench/reference/<source>-<N>x<K>.json`` (committed, small: per-cycle wear, and per sample
 of the first and the latest cycle n, p_max, h_min and the wear increment). Stop it at any
@@ -143,17 +143,23 @@ def _write(path: Path, text: str) -> None:
     tmp.replace(path)
 
 
-def settled(wear: list[float], tol: float) -> bool:
-    """Two cycle-to-cycle changes in a row below ``tol`` (relative)."""
-    if len(wear) < 3:
+def settled(wear: list[float], tol: float, times: int = 2) -> bool:
+    """``times`` cycle-to-cycle changes in a row below ``tol`` (relative)."""
+    if len(wear) < times + 1:
         return False
-    return all(abs(wear[-i] - wear[-i - 1]) <= tol * abs(wear[-i]) for i in (1, 2))
+    return all(abs(wear[-i] - wear[-i - 1]) <= tol * abs(wear[-i]) for i in range(1, times + 1))
 
 
 def run_level(
-    source: str, level: Level, max_cycles: int, tol: float, log: Any = sys.stderr
+    source: str,
+    level: Level,
+    max_cycles: int,
+    tol: float,
+    log: Any = sys.stderr,
+    times: int = 2,
 ) -> Record:
-    """Play ``level`` on to the periodic state (or ``max_cycles``), resuming from disk."""
+    """Play ``level`` on to the periodic state (``times`` changes in a row below ``tol``, or
+    ``max_cycles``), resuming from disk; a record settled by a looser test goes on."""
     from solver import Parameters, Solver, SolverState, annual_wear_rate
     from solver.gait import cup_frame_inputs
 
@@ -171,6 +177,7 @@ def run_level(
                 s.restore(SolverState.from_arrays(dict(z)))
     if rec is None:
         rec = Record(source, level, [], {}, {}, 0.0, False)
+    rec.done = settled(rec.cycle_wear, tol, times)
     while not rec.done and len(rec.cycle_wear) < max_cycles:
         t0 = time.perf_counter()
         series: dict[str, list[Any]] = {k: [] for k in ('n', 'p_max', 'h_min', 'dV', 'full')}
@@ -186,7 +193,7 @@ def run_level(
         if len(rec.cycle_wear) == 1:
             rec.first = series
         rec.latest = series
-        rec.done = settled(rec.cycle_wear, tol)
+        rec.done = settled(rec.cycle_wear, tol, times)
         CHECKPOINTS.mkdir(parents=True, exist_ok=True)
         tmp = state_file.with_suffix('.tmp.npz')
         np.savez(tmp, **s.state.to_arrays())  # type: ignore[arg-type]
@@ -326,6 +333,7 @@ def _main_args(argv: list[str] | None) -> argparse.Namespace:
     r.add_argument('--levels', default='41x8,81x8,161x8,81x2,81x4,81x16')
     r.add_argument('--max-cycles', type=int, default=40)
     r.add_argument('--tol', type=float, default=0.01)
+    r.add_argument('--times', type=int, default=2, help='changes in a row below --tol (default 2)')
     a = sub.add_parser('analyse')
     a.add_argument('--source', choices=sorted(SOURCES), default='subject01')
     g = sub.add_parser('regimes')
@@ -338,7 +346,7 @@ def main(argv: list[str] | None = None) -> int:
     args = _main_args(argv)
     if args.command == 'run':
         for text in args.levels.split(','):
-            run_level(args.source, Level.parse(text), args.max_cycles, args.tol)
+            run_level(args.source, Level.parse(text), args.max_cycles, args.tol, times=args.times)
         return 0
     if args.command == 'regimes':
         print(

@@ -194,6 +194,7 @@ def state_message(
         m.p_max, m.h_min = result.p_max, result.h_min
         m.regime = State.REGIME_FULL_FILM if result.full_film else State.REGIME_MIXED
         m.iterations, m.linear_solves = result.iterations, result.linear_solves
+        m.substeps, m.retries = result.substeps, result.retries
         m.pressure_residuals = floats(np.array(result.pressure_residuals))
         m.load_residuals = floats(np.array(result.load_residuals))
         m.converged = True

@@ -519,6 +519,8 @@ class MehlNode(Node):
                     'p_max_MPa': f'{result.p_max / 1e6:.4f}',
                     'h_min_nm': f'{result.h_min * 1e9:.2f}',
                     'iterations': str(result.iterations),
+                    'substeps': str(result.substeps),
+                    'retries': str(result.retries),
                     'step_time_s': f'{elapsed:.4f}',
                     'regime': 'full-film' if result.full_film else 'mixed',
                     'backlog': str(self.backlog),

@@ -56,6 +56,8 @@ class ReplaySummary:
     """``Parameters.start`` of the run: ``dry`` is from rest (film drained under load)."""
     grid: str = ''
     """The grid, as ``Parameters.grid_description``."""
+    retries: int = 0
+    """Samples solved again in more substeps after their first attempt did not converge."""
 
     def text(self) -> str:
         return '\n'.join(
@@ -63,7 +65,8 @@ class ReplaySummary:
                 f'results:            {self.out}',
                 f'start:              {_START_TEXT.get(self.start, self.start)}',
                 f'grid:               {self.grid}',
-                f'steps:              {self.steps} ({self.failed} failed)',
+                f'steps:              {self.steps} ({self.failed} failed, '
+                f'{self.retries} retried in more substeps)',
                 f'p_max:              {self.p_max / 1e6:.3f} MPa at t = {self.p_max_time:.4f} s',
                 f'h_min:              {self.h_min * 1e9:.2f} nm',
                 f'full-film fraction: {100 * self.full_film_fraction:.1f} % of steps',
@@ -262,4 +265,5 @@ def _summary(
         wall_time=wall,
         start=str(node.solver.parameters.start),
         grid=node.solver.parameters.grid_description,
+        retries=sum(int(m.retries) for m in ok),
     )

@@ -11,7 +11,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from solver.closed_form import dry_eccentricity
 from solver.coupled import solve_coupled
-from solver.errors import ParameterError
+from solver.errors import ConvergenceError, ParameterError
 from solver.film import geometric_gap
 from solver.fluid import density
 from solver.grid import Grid, graded_nodes, make_grid
@@ -23,6 +23,9 @@ from solver.reynolds import load as load_integral
 from solver.wear import wear_rate
 
 Array = NDArray[np.float64]
+
+RETRY_FACTORS = (2, 4)
+"""A sample that does not converge is solved again in 2 and then 4 times its substeps."""
 
 
 @dataclass(frozen=True)
@@ -146,6 +149,9 @@ class StepResult:
     substep_error: float = 0.0
     """The adaptive controller's error estimate of the accepted answer over
     ``Parameters.substep_tol`` (<= 1: within it); 0 without the controller."""
+    retries: int = 0
+    """Times the sample was solved again in more substeps after it did not converge
+    (:data:`RETRY_FACTORS`); 0 when the first attempt converged."""
 
     @property
     def total_pressure(self) -> Array:
@@ -273,7 +279,8 @@ class Solver:
             Bad input (wrong shape, non-finite values, dt <= 0, both or neither of load
             and eccentricity).
         ConvergenceError
-            The step did not converge; the state is exactly as before the call.
+            The step did not converge, nor did its retries in 2 and 4 times the substeps
+            (:data:`RETRY_FACTORS`); the state is exactly as before the call.
         """
         w = _vector('omega', omega)
         if not (isinstance(dt, (int, float)) and np.isfinite(dt) and dt > 0):
@@ -284,16 +291,33 @@ class Solver:
             raise ParameterError(msg)
         N = None if load is None else _vector('load', load)
         n = None if eccentricity is None else _vector('eccentricity', eccentricity)
-        P, s0 = self.parameters, self._state
+        P, s0, factor0 = self.parameters, self._state, self._factor
         # inputs linear in time from the last sample's (held where there is none)
         w0 = s0.last_omega if (s0.last_omega.size and not after_gap) else w
         N0 = s0.last_load if (N is not None and s0.last_load.size and not after_gap) else N
         inputs = (w0, w, N0, N, s0.eccentricity, n)
-        if P.substep_tol > 0.0:
-            return self._adaptive(inputs, float(dt))
-        if P.substeps == 1:
-            return self._advance(w, float(dt), N, n)
-        return self._interval(P.substeps, inputs, float(dt))
+        try:
+            if P.substep_tol > 0.0:
+                return self._adaptive(inputs, float(dt))
+            if P.substeps == 1:
+                return self._advance(w, float(dt), N, n)
+            return self._interval(P.substeps, inputs, float(dt))
+        except ConvergenceError as exc:
+            failure = exc
+        # the retry ladder: the same interval in more, shorter steps (each from the state
+        # before the sample; the coupled algorithm has already tried its nested fallback)
+        for retry, factor in enumerate(RETRY_FACTORS, start=1):
+            self._state, self._factor = s0, factor0
+            try:
+                r = self._interval(factor * P.substeps, inputs, float(dt))
+            except ConvergenceError as exc:
+                failure = exc
+                continue
+            return replace(r, retries=retry)
+        self._state, self._factor = s0, factor0
+        k = [f * P.substeps for f in RETRY_FACTORS]
+        msg = f'{failure}; retried in {" and ".join(map(str, k))} substeps, neither converged'
+        raise ConvergenceError(msg) from failure
 
     def _interval(self, k: int, inputs: tuple[Any, ...], dt: float) -> StepResult:
         """The sample interval ``dt`` in ``k`` backward-Euler steps, the inputs

@@ -51,6 +51,9 @@ def test_the_summary_and_the_config_name_the_time_step(short_bag: Path, results)
     assert summary.substeps == 2
     assert '2 backward-Euler step(s) each' in summary.text()
     assert 'start:              dry (from rest' in summary.text()
+    assert '12 (0 failed, 0 retried in more substeps)' in summary.text()
+    states = [m for _, m in _messages(out, '/mehl/state')]
+    assert all(m.substeps == 2 and m.retries == 0 for m in states)
     # a replay of the results bag with its recorded parameters steps the same way
     config = json.loads(bags.custom_data(out)['hip_mehl.config'])
     assert config['solver']['substeps'] == 2

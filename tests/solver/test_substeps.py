@@ -83,13 +83,13 @@ def test_a_failed_substep_leaves_the_state_as_before_the_sample(
 
     def third_fails(*args: object) -> object:
         calls.append(args)
-        if len(calls) == 3:  # after two substeps that moved the state on
+        if len(calls) >= 3:  # after two substeps that moved the state on; retries fail too
             msg = 'substep 3 did not converge'
             raise ConvergenceError(msg)
         return advance(*args)  # type: ignore[arg-type]
 
     monkeypatch.setattr(s, '_advance', third_fails)
-    with pytest.raises(ConvergenceError, match='substep 3'):
+    with pytest.raises(ConvergenceError, match=r'substep 3 .*; retried in 8 and 16 substeps'):
         s.step(load=N[8], omega=W[8], dt=dt)
     after = s.state.to_arrays()
     assert before.keys() == after.keys()
@@ -160,3 +160,29 @@ def test_the_adaptive_step_needs_room_to_double() -> None:
         Parameters(substeps=4, max_substeps=4, substep_tol=0.01)
     with pytest.raises(ParameterError, match=r'substep_tol = -0\.1: must not be negative'):
         Parameters(substep_tol=-0.1)
+
+
+def test_a_sample_that_fails_is_retried_in_more_substeps(monkeypatch: pytest.MonkeyPatch) -> None:
+    P = Parameters(n_theta=15, n_phi=15, substeps=2)
+    N, W, dt = cup_frame_inputs(P)
+    s = Solver(P)
+    for k in range(6):
+        s.step(load=N[k], omega=W[k], dt=dt)
+    before = s.state
+    advance = s._advance
+
+    def long_steps_fail(w: object, step: float, *rest: object) -> object:
+        if step > dt / 3:  # the two substeps of the first attempt
+            msg = 'no convergence in dt/2'
+            raise ConvergenceError(msg)
+        return advance(w, step, *rest)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(s, '_advance', long_steps_fail)
+    r = s.step(load=N[6], omega=W[6], dt=dt)
+    assert r.retries == 1 and r.substeps == 4
+    monkeypatch.undo()
+    four = Solver(P.replace(substeps=4))
+    four.restore(before)
+    expected = four.step(load=N[6], omega=W[6], dt=dt)
+    assert np.array_equal(r.eccentricity, expected.eccentricity)
+    assert s.step(load=N[7], omega=W[7], dt=dt).retries == 0

@@ -13,6 +13,8 @@ float64 h_min                          # minimum film thickness, m
 uint8 regime                           # REGIME_FULL_FILM or REGIME_MIXED
 uint32 iterations                      # Newton updates of this step
 uint32 linear_solves                   # solves with the Reynolds Jacobian
+uint32 substeps                        # backward-Euler steps the sample was solved in
+uint32 retries                         # solves again in more substeps after a failure
 float64[] pressure_residuals           # relative p_t change per update
 float64[] load_residuals               # relative load error per outer iteration
 float64 dt                             # time step from the header stamps, s
