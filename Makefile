@@ -37,7 +37,7 @@ test: setup
 	$(BIN)/python -m pytest -q
 
 lint: setup
-	$(BIN)/ruff check solver hip_mehl_ros tests bench
+	$(BIN)/ruff check solver hip_mehl_ros tests bench studies
 	$(BIN)/mypy
 
 bench: setup

@@ -2,10 +2,11 @@
 of the reference quantities, written to ``bench/reference/<source>.json``.
 
 Space is extrapolated along three grids at the finest time step (8 substeps): 41, 81 and
-161 nodes a side for the first cycle (h halves), 41, 57 and 81 for the periodic state (h
-falls by about sqrt 2; the periodic state on 161 x 161 takes hours). Time is extrapolated
+161 nodes a side for subject01's first cycle (h halves), 41, 57 and 81 for its periodic
+state and for both cycles of the ISO waveform (h falls by about sqrt 2; the periodic state
+on 161 x 161 takes hours), see :data:`SERIES`. Time is extrapolated
 along three time steps on one grid (2, 4, 8 substeps: dt halves; on 161 x 161 for the
-first cycle, on 81 x 81 for the periodic state). The value is the
+first cycle of subject01, on 81 x 81 otherwise). The value is the
 space extrapolation plus the time correction, the error bar the sum of both bars (errors
 assumed additive, ``E = C_h h^p + C_t dt^q``); outside the asymptotic range see
 :func:`bench.reference.richardson`. Where a level is missing the quantity is given per level
@@ -22,14 +23,21 @@ import numpy as np
 
 from bench.reference import RECORDS, Extrapolation, Level, Record, load_record, richardson
 
-SPACE = {
-    'first': (Level(41, 8), Level(81, 8), Level(161, 8)),
-    'periodic': (Level(41, 8), Level(57, 8), Level(81, 8)),
+_COARSE = (Level(41, 8), Level(57, 8), Level(81, 8))
+_TIME_81 = (Level(81, 2), Level(81, 4), Level(81, 8))
+SERIES: dict[str, dict[str, tuple[tuple[Level, ...], tuple[Level, ...]]]] = {
+    'subject01': {
+        'first': (
+            (Level(41, 8), Level(81, 8), Level(161, 8)),
+            (Level(161, 2), Level(161, 4), Level(161, 8)),
+        ),
+        'periodic': (_COARSE, _TIME_81),
+    },
+    'iso': {'first': (_COARSE, _TIME_81), 'periodic': (_COARSE, _TIME_81)},
 }
-TIME = {
-    'first': (Level(161, 2), Level(161, 4), Level(161, 8)),
-    'periodic': (Level(81, 2), Level(81, 4), Level(81, 8)),
-}
+"""The (space, time) series of each source and cycle: subject01's first cycle on 41, 81 and
+161 nodes and in time on 161 x 161; its periodic state, and the ISO waveform's cycles, on
+41, 57 and 81 nodes and in time on 81 x 81."""
 PER_STEP = ('p_max', 'h_min')
 
 
@@ -98,7 +106,8 @@ def _cycle(rec: Record, which: str) -> dict[str, np.ndarray]:
 
 def analyse(source: str) -> str:
     """Write ``bench/reference/<source>.json`` from the level records; return a table."""
-    levels = {*SPACE['first'], *SPACE['periodic'], *TIME['first'], *TIME['periodic']}
+    series = SERIES[source]
+    levels = {lv for sp, tm in series.values() for lv in (*sp, *tm)}
     records = {lv: load_record(source, lv) for lv in levels}
     have = {lv for lv, r in records.items() if r is not None}
     out: dict[str, Any] = {'source': source, 'levels': {}}
@@ -112,9 +121,10 @@ def analyse(source: str) -> str:
         }
     lines = [f'reference for {source} (mm^3/year; orders in h and in dt)', '']
     for which in ('first', 'periodic'):
-        space = [records[lv] for lv in SPACE[which]]
-        time = [records[lv] for lv in TIME[which]]
-        h_s, h_t = _h(SPACE[which], False), _h(TIME[which], True)
+        SPACE, TIME = series[which]
+        space = [records[lv] for lv in SPACE]
+        time = [records[lv] for lv in TIME]
+        h_s, h_t = _h(SPACE, False), _h(TIME, True)
         entry: dict[str, Any] = {}
         ok = all(r is not None for r in (*space, *time)) and (
             which == 'first' or all(r is not None and r.done for r in (*space, *time))
@@ -139,11 +149,11 @@ def analyse(source: str) -> str:
                 entry[key] = _per_step(
                     [c[key] for c in cycles_s], [c[key] for c in cycles_t], h_s, h_t
                 )
-            names = '/'.join(lv.name for lv in SPACE[which])
+            names = '/'.join(lv.name for lv in SPACE)
             lines.append(
                 f'{which} cycle wear: {value:.3f} +- {error:.3f} (space {names}: '
                 f'{", ".join(f"{x:.3f}" for x in wear)}, order {s.order:.2f}; time '
-                f'{"/".join(lv.name for lv in TIME[which])}: '
+                f'{"/".join(lv.name for lv in TIME)}: '
                 f'{", ".join(f"{x:.3f}" for x in wear_t)}, order {t.order:.2f})'
             )
             for key in ('n', *PER_STEP):
@@ -158,7 +168,7 @@ def analyse(source: str) -> str:
         else:
             missing = [
                 lv.name
-                for lv in (*SPACE[which], *TIME[which])
+                for lv in (*SPACE, *TIME)
                 if lv not in have
                 or (
                     which == 'periodic' and not records[lv].done  # type: ignore[union-attr]

@@ -1,6 +1,6 @@
 """Does geometric multigrid with line relaxation solve the gait's Reynolds Jacobian?
 
-    python -m bench.multigrid [--grid 100] [--steps 10,15,20,35] [--warm-cycles 0]
+    python -m studies.multigrid [--grid 100] [--steps 10,15,20,35] [--warm-cycles 0]
 
 The linear core of a multigrid solver for the paper's discretisation, on the Jacobian (36)
 of converged gait steps: the pressurised film nodes are free, the cavitated and contact
@@ -15,7 +15,7 @@ cycles 6-10 from a random error of ``A e = 0``; and the iterations of GMRES, pre
 by one alternating V(1,1) cycle each, to bring a random right-hand side's residual down by
 1e-10. `docs/solver-studies.md`.
 
-    python -m bench.multigrid --costs [--grid 100] [--steps 20]
+    python -m studies.multigrid --costs [--grid 100] [--steps 20]
 
 times instead what one update of a compiled multigrid would be made of, on the step's
 Jacobian, against what the default algorithm spends (median wall ms of 30 calls, one core):
@@ -37,7 +37,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
-from bench.line_relaxation import Sweeps
+from studies.line_relaxation import Sweeps
 
 Array = NDArray[np.float64]
 
@@ -241,8 +241,8 @@ def _median_ms(f: Callable[[], object], repeat: int = 30) -> float:
 
 def costs(n: int, step: int) -> list[str]:
     """The cost table's rows (component, median ms) at one gait step."""
-    from bench.gait_steps import frozen, gait_steps
     from solver.reynolds import jacobian_stencil, residual_d_dn
+    from studies.gait_steps import frozen, gait_steps
 
     (g,) = gait_steps(n, [step])
     s, prob, p, e = g.solver, g.problem, g.result.pressure, g.result.eccentricity
@@ -290,7 +290,7 @@ def _csr(A: sp.csr_matrix) -> tuple[Array, Array, Array]:
 
 def analyse(n: int, steps: list[int], warm_cycles: int = 0) -> list[str]:
     """One table row per step."""
-    from bench.gait_steps import frozen, gait_steps
+    from studies.gait_steps import frozen, gait_steps
 
     rows = []
     for step in gait_steps(n, steps, warm_cycles):

@@ -1,9 +1,9 @@
-"""The relaxations of ``bench.line_relaxation`` on model operators with known behaviour."""
+"""The relaxations of ``studies.line_relaxation`` on model operators with known behaviour."""
 
 from __future__ import annotations
 
-from bench.line_relaxation import residual_factors
-from tests.bench.model_operators import grid_operator
+from studies.line_relaxation import residual_factors
+from tests.studies.model_operators import grid_operator
 
 
 def test_on_the_laplacian_every_smoother_damps_and_lines_damp_more() -> None:
@@ -16,7 +16,7 @@ def test_on_the_laplacian_every_smoother_damps_and_lines_damp_more() -> None:
 
 def test_strong_central_convection_is_smoothed_only_by_lines_along_it() -> None:
     # convection along theta at cell Peclet 4 everywhere (in the loaded zone of the gait it
-    # reaches that at some nodes, bench.smoothing), swept with and against it
+    # reaches that at some nodes, studies.smoothing), swept with and against it
     for east, west in ((-3.0, 5.0), (5.0, -3.0)):
         A, i, j = grid_operator(31, east, west)
         f = residual_factors(A, i, j)

@@ -1,6 +1,6 @@
 """Would point relaxation smooth the paper's Reynolds equation? Local mode analysis.
 
-    python -m bench.smoothing [--grid 100] [--steps 5,10,15,20,35,50] [--warm-cycles 0]
+    python -m studies.smoothing [--grid 100] [--steps 5,10,15,20,35,50] [--warm-cycles 0]
 
 Plays the subject01 gait (70 steps per cycle, tol_N = 1e-3) with the default algorithm and,
 at each listed step, freezes the 5-point stencil of the Reynolds Jacobian (36) at every
@@ -80,7 +80,7 @@ def _modes(*stencil: Array) -> tuple[Array, ...]:
 
 def analyse(n: int, steps: list[int], warm_cycles: int = 0) -> list[str]:
     """One table row per step in ``steps``."""
-    from bench.gait_steps import frozen, gait_steps
+    from studies.gait_steps import frozen, gait_steps
 
     rows = []
     q = lambda v: f'{np.median(v):.2g} / {np.percentile(v, 90):.2g} / {v.max():.2g}'

@@ -1,6 +1,6 @@
 """The fixed point of (38) as the root of one equation, and Newton on it with inexact solves.
 
-    python -m bench.inexact_newton [--grid 41] [--steps 70] [--warm-cycles 0]
+    python -m studies.inexact_newton [--grid 41] [--steps 70] [--warm-cycles 0]
                                    [--methods lu,lu+error=1e-2,projected+error=1e-2,multigrid]
 
 **The equation.** Write the interior unknowns of a step as ``q``, the *unprojected* iterate,
@@ -16,7 +16,7 @@ enter, as ``q - p`` vanishes elsewhere). G is continuous and piecewise smooth. O
 to the same answer with solves of any modest accuracy (inexact Newton). The projected
 iteration restarts ``q`` from ``p`` in every update and so throws away ``q < 0``; its step
 ``-J^-1 R`` does *not* vanish at its fixed point (R is not zero next to the cavitation,
-``bench.fixed_point``), and a relative error in the solve leaves an error of that size in
+``studies.fixed_point``), and a relative error in the solve leaves an error of that size in
 the answer. That is why the default loop needs exact solves (`docs/solver-studies.md`, "how exact").
 
 **The study.** Plays the subject01 gait with the default algorithm, and the same steps
@@ -29,7 +29,7 @@ written on q, for each method:
 * ``projected+error=E``: the same error in the projected loop (q restarted from p), which
   is the default loop;
 * ``multigrid``: no factorisation; GMRES (restart 10, residual reduction ``ETA``) on the
-  Jacobian of each update, preconditioned by one V(1,1) cycle of :mod:`bench.multigrid`
+  Jacobian of each update, preconditioned by one V(1,1) cycle of :mod:`studies.multigrid`
   (alternating line Gauss-Seidel, built on that Jacobian with the contact nodes held; they
   get a diagonal solve), for the pressure and for the three columns of ``dR/dn``;
 * ``multigrid1``: the same, but one V-cycle for each column of ``dR/dn`` instead of GMRES
@@ -160,7 +160,7 @@ class _Multigrid(_Krylov):
     the contact nodes are held in the hierarchy and get a diagonal solve."""
 
     def __init__(self, J: sp.spmatrix, film: NDArray[np.bool_], n: int, counts: Counts) -> None:
-        from bench.multigrid import held_operator, hierarchy, v_cycle
+        from studies.multigrid import held_operator, hierarchy, v_cycle
 
         A = sp.csr_matrix(J)
         levels = hierarchy(held_operator(A, film), n, film)
@@ -345,9 +345,9 @@ class Run(NamedTuple):
 def play(n: int, steps: int, warm_cycles: int = 0, method: Method | None = None) -> Run:
     """``steps`` subject01 steps on ``n x n`` nodes (tol_N = 1e-3) after ``warm_cycles`` cycles
     of the default algorithm; with the default algorithm or with ``method``."""
-    from bench import gait_steps
     from solver import Parameters
     from solver.newton import History, solve_nested
+    from studies import gait_steps
 
     counts = Counts()
     rng = np.random.default_rng(0)

@@ -1,8 +1,8 @@
-"""Do the smoothers of ``bench.smoothing`` smooth the real Jacobian, boundaries and all?
+"""Do the smoothers of ``studies.smoothing`` smooth the real Jacobian, boundaries and all?
 
-    python -m bench.line_relaxation [--grid 100] [--steps 10,15,20,35] [--warm-cycles 0]
+    python -m studies.line_relaxation [--grid 100] [--steps 10,15,20,35] [--warm-cycles 0]
 
-The local mode analysis of :mod:`bench.smoothing` freezes each stencil and ignores the
+The local mode analysis of :mod:`studies.smoothing` freezes each stencil and ignores the
 boundaries, the variable coefficients and the cavitation and contact zones. Here the
 relaxations run on the Reynolds Jacobian (36) itself, restricted to the pressurised film
 nodes of a converged gait step (the cavitated and contact nodes held, as a projected smoother
@@ -99,7 +99,7 @@ def residual_factors(
 
 def analyse(n: int, steps: list[int], warm_cycles: int = 0) -> list[str]:
     """One table row per step."""
-    from bench.gait_steps import frozen, gait_steps
+    from studies.gait_steps import frozen, gait_steps
 
     rows = []
     m = n - 2

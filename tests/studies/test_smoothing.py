@@ -1,11 +1,11 @@
-"""The local mode analysis of ``bench.smoothing`` against the textbook cases."""
+"""The local mode analysis of ``studies.smoothing`` against the textbook cases."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from bench.smoothing import line_factors, smoothing_factors
+from studies.smoothing import line_factors, smoothing_factors
 
 
 def test_laplacian_gives_the_textbook_smoothing_factors() -> None:

@@ -1,7 +1,7 @@
 """How far the paper's projected-Newton answer (38) is from the complementarity solution.
 
-    python -m bench.fixed_point [--grid 50] [--steps 5,20,35,50]
-    python -m bench.fixed_point --cycles 3 [--grid 50]
+    python -m studies.fixed_point [--grid 50] [--steps 5,20,35,50]
+    python -m studies.fixed_point --cycles 3 [--grid 50]
 
 Plays the subject01 gait (70 steps per cycle, tol_N = 1e-3) with the default algorithm and,
 at each listed step, solves the complementarity problem ``p >= 0, R <= 0, p R = 0`` at the
@@ -112,8 +112,8 @@ def complementarity(
 
 def compare(n: int, steps: list[int]) -> list[str]:
     """One table row per step in ``steps``."""
-    from bench.gait_steps import gait_steps
     from solver.reynolds import load_derivatives, residual_d_dn
+    from studies.gait_steps import gait_steps
 
     rows = []
     for k, s, prob, r in gait_steps(n, steps):
@@ -172,10 +172,10 @@ def trajectory(n: int, cycles: int, lcp: bool, tol_N: float = 1e-5) -> Trajector
     the separated start. With ``lcp`` every step's (38) answer (default algorithm, ``tol_N``)
     is carried on to the complementarity solution with the same load (:func:`complementarity`
     with ``N_ref``), and that is the state the next step starts from."""
-    from bench.gait_steps import SAMPLES_PER_CYCLE, play
     from solver import Parameters
     from solver.coupled import solve_coupled
     from solver.newton import Solution
+    from studies.gait_steps import SAMPLES_PER_CYCLE, play
 
     updates = 0
 
@@ -203,7 +203,7 @@ def trajectory(n: int, cycles: int, lcp: bool, tol_N: float = 1e-5) -> Trajector
 def cycle_rows(n: int, cycles: int) -> list[str]:
     """One table row per cycle: the complementarity trajectory against the (38) one."""
     a, b = trajectory(n, cycles, lcp=False), trajectory(n, cycles, lcp=True)
-    from bench.gait_steps import SAMPLES_PER_CYCLE
+    from studies.gait_steps import SAMPLES_PER_CYCLE
 
     rows = []
     for c in range(cycles):

@@ -1,4 +1,4 @@
-"""The multigrid of ``bench.multigrid`` on model operators with known behaviour."""
+"""The multigrid of ``studies.multigrid`` on model operators with known behaviour."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from bench.line_relaxation import Sweeps
-from bench.multigrid import (
+from studies.line_relaxation import Sweeps
+from studies.multigrid import (
     convergence_factor,
     gmres_iterations,
     held_operator,
@@ -15,7 +15,7 @@ from bench.multigrid import (
     line_sweep,
     phi_line_sweep,
 )
-from tests.bench.model_operators import grid_operator
+from tests.studies.model_operators import grid_operator
 
 
 def test_interpolation_is_exact_for_linear_functions_between_rims() -> None:

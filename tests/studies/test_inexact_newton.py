@@ -1,12 +1,12 @@
-"""Newton on the unprojected iterate of ``bench.inexact_newton``: the same answers as (38)."""
+"""Newton on the unprojected iterate of ``studies.inexact_newton``: the same answers as (38)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from bench.gait_steps import gait_steps
-from bench.inexact_newton import Method, Run, extended_residual, play, unprojected
+from studies.gait_steps import gait_steps
+from studies.inexact_newton import Method, Run, extended_residual, play, unprojected
 
 STEPS = 25
 

@@ -1,4 +1,4 @@
-"""The complementarity solution of ``bench.fixed_point`` against the answer of (38)."""
+"""The complementarity solution of ``studies.fixed_point`` against the answer of (38)."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import numpy as np
 
 import solver.coupled
 import solver.solver
-from bench.fixed_point import complementarity, trajectory
-from bench.gait_steps import gait_steps
+from studies.fixed_point import complementarity, trajectory
+from studies.gait_steps import gait_steps
 
 
 def test_the_complementarity_answer_is_complementary_and_carries_the_load() -> None:
