@@ -11,6 +11,7 @@ import json
 import shutil
 import struct
 from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -88,14 +89,28 @@ def _attribution(cycle: GaitCycle, out: Path) -> None:
     (out / 'ATTRIBUTION.md').write_text(''.join(lines))
 
 
-def _reader(path: str | Path) -> Any:
-    from rosbags.highlevel import AnyReader
+@contextmanager
+def _reader(path: str | Path) -> Iterator[Any]:
+    """An open rosbags reader of ``path``; what rosbags cannot read (a truncated file, an
+    unknown or mangled message) becomes a :class:`HipMehlError` naming the bag."""
+    from rosbags.highlevel import AnyReader, AnyReaderError
+    from rosbags.rosbag2 import ReaderError
+    from rosbags.serde import SerdeError
+    from rosbags.typesys import TypesysError
 
     path = Path(path)
     if not (path / 'metadata.yaml').is_file():
         msg = f'{path}: not a rosbag2 directory (no metadata.yaml)'
         raise HipMehlError(msg)
-    return AnyReader([path], default_typestore=typestore())
+    try:
+        with AnyReader([path], default_typestore=typestore()) as reader:
+            yield reader
+    except (AnyReaderError, ReaderError, SerdeError, TypesysError, EOFError) as exc:
+        msg = (
+            f'{path}: cannot be read ({type(exc).__name__}: {exc}); a recording killed hard '
+            'is recovered with hip-mehl bag repair'
+        )
+        raise HipMehlError(msg) from None
 
 
 def read_samples(path: str | Path) -> list[Sample]:
@@ -108,9 +123,15 @@ def read_samples(path: str | Path) -> list[Sample]:
     twists: dict[int, Any] = {}
     with _reader(path) as reader:
         conns = [c for c in reader.connections if c.topic in (WRENCH_TOPIC, TWIST_TOPIC)]
-        if {c.topic for c in conns} != {WRENCH_TOPIC, TWIST_TOPIC}:
-            msg = f'{path}: needs topics {WRENCH_TOPIC} and {TWIST_TOPIC}'
+        missing = sorted({WRENCH_TOPIC, TWIST_TOPIC} - {c.topic for c in conns})
+        if missing:
+            msg = f'{path}: needs topics {WRENCH_TOPIC} and {TWIST_TOPIC}, has no {missing[0]}'
             raise HipMehlError(msg)
+        for c in conns:
+            want = WRENCH_TYPE if c.topic == WRENCH_TOPIC else TWIST_TYPE
+            if c.msgtype != want:
+                msg = f'{path}: topic {c.topic} has type {c.msgtype}, expected {want}'
+                raise HipMehlError(msg)
         for conn, _, raw in reader.messages(connections=conns):
             m = reader.deserialize(raw, conn.msgtype)
             (wrenches if conn.topic == WRENCH_TOPIC else twists)[stamp_ns(m.header.stamp)] = m

@@ -144,3 +144,56 @@ def test_repair_recovers_a_killed_recording(
     assert (repaired / 'initial_state.npz').read_bytes() == (
         killed / 'initial_state.npz'
     ).read_bytes()
+
+
+def _bag(path: Path, topics: dict[str, str], samples: int = 0) -> Path:
+    """A bag with these topics (name: type) and ``samples`` subject01 samples on the input
+    topics it has."""
+    from hip_mehl_ros.convert import Sample, bag_input_messages
+    from hip_mehl_ros.typestore import typestore
+
+    store = typestore()
+    writer = bags.open_writer(path)
+    conns = {t: writer.add_connection(t, kind, typestore=store) for t, kind in topics.items()}
+    for k in range(samples):
+        w, tw = bag_input_messages(
+            Sample(k * 10**7, np.array([0.0, 900.0, 0.0]), np.ones(3)), store
+        )
+        for topic, m, kind in (
+            (bags.WRENCH_TOPIC, w, bags.WRENCH_TYPE),
+            (bags.TWIST_TOPIC, tw, bags.TWIST_TYPE),
+        ):
+            if topic in conns:
+                writer.write(conns[topic], k * 10**7, store.serialize_cdr(m, kind))
+    writer.close()
+    return path
+
+
+@pytest.mark.parametrize(
+    ('case', 'expected'),
+    [
+        ('missing', 'needs topics /hip/wrench and /hip/twist, has no /hip/twist'),
+        ('wrong type', 'topic /hip/twist has type geometry_msgs/msg/Vector3Stamped, expected'),
+        ('empty', 'no samples'),
+        ('truncated', 'cannot be read'),
+    ],
+)
+def test_broken_input_bags_are_named_and_exit_non_zero(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], case: str, expected: str
+) -> None:
+    both = {bags.WRENCH_TOPIC: bags.WRENCH_TYPE, bags.TWIST_TOPIC: bags.TWIST_TYPE}
+    if case == 'missing':
+        bag = _bag(tmp_path / 'bag', {bags.WRENCH_TOPIC: bags.WRENCH_TYPE}, 3)
+    elif case == 'wrong type':
+        kinds = {**both, bags.TWIST_TOPIC: 'geometry_msgs/msg/Vector3Stamped'}
+        bag = _bag(tmp_path / 'bag', kinds)
+    elif case == 'empty':
+        bag = _bag(tmp_path / 'bag', both)
+    else:
+        bag = _bag(tmp_path / 'bag', both, 400)
+        mcap = next(bag.glob('*.mcap'))
+        mcap.write_bytes(mcap.read_bytes()[: mcap.stat().st_size // 2])
+    assert main(['replay', str(bag), '--out', str(tmp_path / 'out'), '--quiet']) == 2
+    err = capsys.readouterr().err
+    assert expected in err and 'Traceback' not in err
+    assert not (tmp_path / 'out').exists()  # nothing half-written
