@@ -9,6 +9,8 @@ Malformed lines are reported with their line number and skipped; nothing else is
 
 from __future__ import annotations
 
+import math
+
 import csv
 import io
 from dataclasses import dataclass, field
@@ -153,9 +155,14 @@ def read_csv(
             continue
         fields = _split(line, delimiter)
         try:
-            rows.append([float(fields[index[q]]) for q in index])
+            row = [float(fields[index[q]]) for q in index]
         except (ValueError, IndexError):
             skipped.append(f'{path}:{number}: malformed line skipped: {line[:60]!r}')
+            continue
+        if not all(math.isfinite(v) for v in row):
+            skipped.append(f'{path}:{number}: non-finite value, line skipped: {line[:60]!r}')
+            continue
+        rows.append(row)
     if len(rows) < 4:
         msg = f'{path}: only {len(rows)} valid data rows'
         raise InputError(msg)

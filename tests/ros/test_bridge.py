@@ -6,8 +6,11 @@ import io
 import threading
 from typing import Any
 
+import numpy as np
 import pytest
 from geometry_msgs.msg import TwistStamped, WrenchStamped
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from hip_mehl_ros.bridge import parse_lines, run_bridge
 from hip_mehl_ros.convert import stamp_ns
@@ -71,3 +74,25 @@ def test_bridge_publishes_to_a_subscriber(context: Any, spinner: Any) -> None:
         2
     ].twist.angular.z == pytest.approx(1.3)
     assert errors.getvalue().count('malformed line skipped') == 3
+
+
+# property-based: any stream of lines gives finite, increasing samples or named skips
+
+_field = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+    st.text(alphabet='0123456789.eE+-nafi #', max_size=10),
+)
+_lines = st.lists(st.lists(_field, max_size=9).map(','.join), max_size=40)
+
+
+@settings(max_examples=200, deadline=None)
+@given(lines=_lines)
+def test_random_lines_never_crash_the_bridge(lines: list[str]) -> None:
+    last = -1
+    for item in parse_lines(lines, 'fuzz'):
+        if isinstance(item, str):
+            assert item.startswith('fuzz:') and 'malformed line skipped' in item
+            continue
+        assert item.stamp_ns > last
+        last = item.stamp_ns
+        assert np.all(np.isfinite(item.force)) and np.all(np.isfinite(item.omega))

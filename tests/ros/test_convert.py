@@ -7,6 +7,8 @@ from typing import Any
 import numpy as np
 import pytest
 from hip_mehl_msgs.msg import PressureGrid, State, Wear
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from rclpy.serialization import deserialize_message, serialize_message
 
 from hip_mehl_ros import convert
@@ -110,3 +112,45 @@ def test_field_shape_is_checked() -> None:
     m.pressure = convert.floats(np.zeros(4))
     with pytest.raises(HipMehlError, match='field has 4 values, grid 3 x 3 needs 9'):
         convert.pressure_fields(m)
+
+
+# property-based: random field values are turned into samples or refused by name
+
+_component = st.floats(allow_nan=True, allow_infinity=True, width=64)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    force=st.lists(_component, min_size=3, max_size=3),
+    omega=st.lists(_component, min_size=3, max_size=3),
+    frame=st.sampled_from(['hip', 'hip', '', 'world', 'cup', 'hip ']),
+    ns=st.integers(0, 2**62),
+)
+def test_random_input_messages_are_read_or_refused_by_name(
+    force: list[float], omega: list[float], frame: str, ns: int
+) -> None:
+    w, t = convert.input_messages(convert.Sample(ns, np.array(force), np.array(omega)))
+    w.header.frame_id = frame
+    try:
+        s = convert.sample_from_messages(w, t)
+    except HipMehlError as exc:
+        assert f'at stamp {ns} ns' in str(exc)
+        assert frame != 'hip' or not (np.all(np.isfinite(force)) and np.all(np.isfinite(omega)))
+        return
+    assert frame == 'hip' and s.stamp_ns == ns
+    assert np.array_equal(s.force, force) and np.array_equal(s.omega, omega)
+
+
+@settings(max_examples=100, deadline=None)
+@given(n=st.integers(0, 40), nt=st.integers(0, 8), n_p=st.integers(0, 8))
+def test_grids_of_any_size_are_read_or_refused_by_name(n: int, nt: int, n_p: int) -> None:
+    m = PressureGrid()
+    m.n_theta, m.n_phi = nt, n_p
+    for name in ('pressure', 'contact_pressure', 'film_thickness'):
+        setattr(m, name, convert.floats(np.arange(n, dtype=float)))
+    try:
+        fields = convert.pressure_fields(m)
+    except HipMehlError as exc:
+        assert f'field has {n} values, grid {nt} x {n_p} needs {nt * n_p}' in str(exc)
+        return
+    assert n == nt * n_p and fields['pressure'].shape == (nt, n_p)

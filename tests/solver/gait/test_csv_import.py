@@ -6,6 +6,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from solver import InputError
 from solver.gait import make_cycle
@@ -97,3 +99,31 @@ def test_missing_file_and_time_order(tmp_path: Path) -> None:
     f.write_text('t,fx,fy,fz\n0,1,1,1\n1,1,1,1\n0.5,1,1,1\n2,1,1,1\n3,1,1,1\n')
     with pytest.raises(InputError, match='time does not increase after row 2'):
         read_csv(f)
+
+
+# property-based: random lines never crash the importer; each is read or skipped by name
+
+_cell = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+    st.integers(-(10**6), 10**6).map(str),
+    st.text(alphabet='0123456789.eE+-naif, \t;x', max_size=12),
+)
+_line = st.lists(_cell, min_size=0, max_size=9).map(','.join)
+
+
+@settings(
+    max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(lines=st.lists(_line, min_size=0, max_size=30))
+def test_random_lines_are_read_or_refused_by_name(tmp_path: Path, lines: list[str]) -> None:
+    f = tmp_path / 'fuzz.csv'
+    f.write_text('\n'.join(['time,fx,fy,fz,wx,wy,wz', *lines]))
+    try:
+        gait = read_csv(f)
+    except InputError as exc:
+        assert str(exc).startswith(str(f))  # names the file
+        return
+    assert np.all(np.isfinite(gait.time)) and np.all(np.diff(gait.time) > 0)
+    assert np.all(np.isfinite(gait.load))
+    assert gait.omega is not None and np.all(np.isfinite(gait.omega))
+    assert all(s.startswith(f'{f}:') for s in gait.skipped)  # each names its line
