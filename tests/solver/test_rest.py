@@ -16,7 +16,7 @@ def test_rest_steps_grow_geometrically_and_end_at_the_duration() -> None:
     assert h.sum() == pytest.approx(10.0, rel=1e-12)
     assert np.allclose(h[1:-1] / h[:-2], 2.0) and h[-1] <= 2.0 * h[-2]
     assert rest_steps(0.0).size == 0
-    with pytest.raises(ParameterError, match='rest duration = -1.0: must be a finite number'):
+    with pytest.raises(ParameterError, match=r'rest duration = -1\.0: must be a finite number'):
         rest_steps(-1.0)
     with pytest.raises(ParameterError, match='need first_dt > 0, growth >= 1'):
         rest_steps(1.0, growth=0.5)
@@ -56,8 +56,9 @@ def test_a_rest_of_zero_length_is_continuous_walking(walking: Solver) -> None:
 def test_a_very_long_rest_drains_the_film_towards_the_dry_start(walking: Solver) -> None:
     s = Solver(P)
     s.restore(walking.state)
-    results = rest(s, standing_load(P, BODY_WEIGHT_SUBJECT01), 1e8)
-    assert all(float(np.linalg.norm(r.load - r.load_reference)) <= P.tol_N * 712 for r in results)
+    L = standing_load(P, BODY_WEIGHT_SUBJECT01)
+    results = rest(s, L, 1e8)
+    assert all(float(np.linalg.norm(r.load - L)) <= P.tol_N * np.linalg.norm(L) for r in results)
     after_rest, from_rest = _cycle(s), _cycle(Solver(P))
     walked = Solver(P)
     walked.restore(walking.state)
