@@ -1,5 +1,5 @@
 # hip-mehl: two commands do everything on a fresh machine (Debian, Python 3.10-3.13, cmake, g++).
-#   make demo   set up what is missing, then replay the default bag through the node
+#   make demo   set up what is missing, then replay the default bag through the node (default grid)
 #   make test   set up what is missing, then run the tests
 # Setup is idempotent: stamps inside .venv record what was done (remove .venv to start over).
 
@@ -30,7 +30,7 @@ $(STAMPS)/msgs: $(STAMPS)/deps $(MSGS) scripts/build_msgs.sh
 
 demo: setup
 	mkdir -p $(ROS_LOG_DIR)
-	$(BIN)/hip-mehl replay bags/subject01-1cycle --grid 41x41
+	$(BIN)/hip-mehl replay bags/subject01-1cycle
 
 test: setup
 	mkdir -p $(ROS_LOG_DIR)

@@ -17,7 +17,7 @@ from rclpy.parameter import Parameter
 from std_msgs.msg import String
 
 from hip_mehl_ros import convert
-from hip_mehl_ros.node import MehlNode, latched, reliable
+from hip_mehl_ros.node import DEFAULT_SETTING, MehlNode, latched, reliable
 from solver import Parameters, hip_to_cup
 
 GRID = [Parameter('n_theta', value=11), Parameter('n_phi', value=11)]
@@ -410,7 +410,9 @@ def test_parameters_are_validated_with_a_reason(context) -> None:
         assert not r.successful and 'max_load = -1.0: must be a positive force' in r.reason
         r = node.set_parameters([Parameter('grid_grading', value=2.0)])[0]
         assert not r.successful and 'read-only' in r.reason
-        assert node.solver.parameters == Parameters(n_theta=11, n_phi=11)
+        assert node.solver.parameters == Parameters(
+            n_theta=11, n_phi=11, substeps=DEFAULT_SETTING['substeps']
+        )
         assert node.set_parameters([Parameter('clearance', value=80e-6)])[0].successful
         assert node.solver.parameters.clearance == 80e-6
         assert all(node.has_parameter(f) for f in Parameters().to_dict())
