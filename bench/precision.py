@@ -242,7 +242,7 @@ def _rss_text(r: dict[str, Any]) -> str:
     return f'{rss[0]:.0f} -> {rss[-1]:.0f} ({r["peak_rss_mb"]:.0f})'
 
 
-def _plot(rows: list[dict[str, Any]], path: Path) -> None:
+def _plot(rows: list[dict[str, Any]], path: Path, ref: dict[str, Any] | None = None) -> None:
     import matplotlib
 
     matplotlib.use('Agg')
@@ -261,6 +261,16 @@ def _plot(rows: list[dict[str, Any]], path: Path) -> None:
             for r, xi in zip(pts, x, strict=True):
                 ax.annotate(str(r['setting']), (xi, max(r[which]['wear'], 1e-4)), fontsize=7)
         ax.axvline(1235.0 / SAMPLES, color='grey', lw=0.8, ls='--')
+        if ref is not None and np.isfinite(ref[which].get('wear_error', np.nan)):
+            bar = ref[which]['wear_error'] / ref[which]['wear']
+            ax.axhline(bar, color='k', lw=0.8, ls=':')
+            ax.annotate(
+                "the reference's own error bar",
+                (0.02, bar),
+                fontsize=7,
+                xycoords=('axes fraction', 'data'),
+                va='bottom',
+            )
         ax.set_xlabel('median time per sample, ms (dashed: real time)')
         ax.set_ylabel('relative error of the wear per cycle')
         ax.set_title(f'subject01, {title}')
@@ -308,9 +318,14 @@ def main(argv: list[str] | None = None) -> int:
             print(_line(rows[-1]), flush=True)
     a.out.mkdir(parents=True, exist_ok=True)
     (a.out / 'precision.json').write_text(
-        json.dumps({'reference': {w: ref[w]['wear'] for w in ref}, 'rows': rows})
+        json.dumps(
+            {
+                'reference': {w: [ref[w]['wear'], ref[w]['wear_error']] for w in ref},
+                'rows': rows,
+            }
+        )
     )
-    _plot(rows, a.out / 'precision.png')
+    _plot(rows, a.out / 'precision.png', ref)
     print(f'wrote {a.out / "precision.png"} and precision.json')
     return 0
 

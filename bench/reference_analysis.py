@@ -228,6 +228,7 @@ def reference_cycle(which: str, source: str = 'subject01') -> dict[str, Any]:
                 'p_max': entry['p_max']['value'],
                 'h_min': entry['h_min']['value'],
                 'wear': entry['wear']['value'],
+                'wear_error': entry['wear']['error'],
                 'basis': 'Richardson extrapolation in space and time',
             }
     r = finest(source, which)
@@ -237,5 +238,6 @@ def reference_cycle(which: str, source: str = 'subject01') -> dict[str, Any]:
         'p_max': c['p_max'],
         'h_min': c['h_min'],
         'wear': r.cycle_wear[0] if which == 'first' else r.cycle_wear[-1],
+        'wear_error': math.nan,
         'basis': f'the finest level, {r.level.name} (not extrapolated)',
     }

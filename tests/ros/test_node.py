@@ -408,10 +408,10 @@ def test_parameters_are_validated_with_a_reason(context) -> None:
         assert not r.successful and 'max_dt = 0.0: must be a positive number of seconds' in r.reason
         r = node.set_parameters([Parameter('max_load', value=-1.0)])[0]
         assert not r.successful and 'max_load = -1.0: must be a positive force' in r.reason
-        r = node.set_parameters([Parameter('grid_grading', value=2.0)])[0]
+        r = node.set_parameters([Parameter('grid_grading', value=3.0)])[0]
         assert not r.successful and 'read-only' in r.reason
         assert node.solver.parameters == Parameters(
-            n_theta=11, n_phi=11, substeps=DEFAULT_SETTING['substeps']
+            **{**DEFAULT_SETTING, 'n_theta': 11, 'n_phi': 11}
         )
         assert node.set_parameters([Parameter('clearance', value=80e-6)])[0].successful
         assert node.solver.parameters.clearance == 80e-6
