@@ -8,6 +8,7 @@ the same whatever the wall clock did; other messages get the latest stamp seen.
 from __future__ import annotations
 
 import struct
+import time
 from collections import Counter
 from pathlib import Path
 from typing import Any
@@ -44,6 +45,26 @@ def cdr_stamp_ns(raw: bytes) -> int:
     return sec * 1_000_000_000 + nanosec
 
 
+CHUNK_SECONDS = 1.0
+"""The longest a written message waits in memory (s): the MCAP chunk in progress is closed
+and flushed to the file at least this often, as well as at 1 MiB, so a recording killed
+hard (SIGKILL, power loss) loses at most about this much (``bag repair`` recovers the
+rest)."""
+
+
+def close_chunk_if_due(writer: Any, last_close: float, now: float) -> float:
+    """Close and flush ``writer``'s pending MCAP chunk when it holds messages and
+    :data:`CHUNK_SECONDS` have passed since ``last_close`` (monotonic s); returns the time of
+    the last close. A writer without an MCAP chunk (another storage) is left alone."""
+    storage = getattr(writer, 'storage', None)
+    chunk = getattr(storage, 'chunk', None)
+    if now - last_close < CHUNK_SECONDS or chunk is None or not chunk.msgs:
+        return last_close
+    storage.close_chunk()  # type: ignore[union-attr]
+    storage.bio.flush()  # type: ignore[union-attr]
+    return now
+
+
 class Recorder(Node):
     """Subscribes ``topics`` ({topic: (type, qos)}) and writes every message to ``path``."""
 
@@ -64,6 +85,8 @@ class Recorder(Node):
         self._last_ns = 0
         self._custom = dict(custom_data or {})
         self._conns = {}
+        self._chunk_closed = time.monotonic()
+        self.create_timer(CHUNK_SECONDS, self._flush)
         for topic, (kind, qos) in topics.items():
             self._conns[topic] = self._writer.add_connection(topic, kind, typestore=self._store)
             self.create_subscription(
@@ -79,8 +102,15 @@ class Recorder(Node):
             self._last_ns = max(self._last_ns, ns)
             self._writer.write(conn, ns, bytes(raw))
             self.counts[topic] += 1
+            self._flush()
 
         return write
+
+    def _flush(self) -> None:
+        if self._writer is not None:
+            self._chunk_closed = close_chunk_if_due(
+                self._writer, self._chunk_closed, time.monotonic()
+            )
 
     def set_custom_data(self, key: str, value: str) -> None:
         """Store ``key: value`` in the bag's metadata (written on :meth:`close`)."""

@@ -197,3 +197,34 @@ def test_broken_input_bags_are_named_and_exit_non_zero(
     err = capsys.readouterr().err
     assert expected in err and 'Traceback' not in err
     assert not (tmp_path / 'out').exists()  # nothing half-written
+
+
+def test_a_killed_recording_loses_at_most_the_last_second(tmp_path: Path) -> None:
+    import shutil
+
+    from hip_mehl_msgs.msg import PressureGrid
+    from rclpy.serialization import serialize_message
+
+    from hip_mehl_ros.convert import floats
+    from hip_mehl_ros.recorder import CHUNK_SECONDS, close_chunk_if_due
+    from hip_mehl_ros.typestore import typestore
+
+    writer = bags.open_writer(tmp_path / 'rec')
+    conn = writer.add_connection(
+        '/mehl/pressure', 'hip_mehl_msgs/msg/PressureGrid', typestore=typestore()
+    )
+    closed, rate = 0.0, 10  # a coarse grid: 10 small messages a second, far below 1 MiB
+    for k in range(45):
+        now = k / rate
+        m = PressureGrid()
+        m.header.stamp.sec = k
+        m.n_theta = m.n_phi = 5
+        m.theta = m.phi = floats(np.linspace(0.0, np.pi, 5))
+        m.pressure = m.contact_pressure = m.film_thickness = floats(np.zeros(25))
+        writer.write(conn, k * 1_000_000_000, serialize_message(m))
+        closed = close_chunk_if_due(writer, closed, now)
+    shutil.copytree(tmp_path / 'rec', tmp_path / 'killed')  # killed hard at t = 4.4 s
+    writer.close()
+    assert main(['bag', 'repair', str(tmp_path / 'killed')]) == 0
+    count = bags.info(tmp_path / 'killed-repaired')['topics']['/mehl/pressure']['count']
+    assert 45 - count <= CHUNK_SECONDS * rate + 1  # at most the last second is lost
