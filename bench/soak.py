@@ -1,0 +1,117 @@
+"""Soak: many gait cycles through the node on a coarse grid (#15).
+
+    python -m bench.soak [--cycles 1000] [--grid 9] [--out build/soak]
+
+It writes a subject01 input bag of ``--cycles`` cycles (70 samples each), replays it
+through a fresh node over loopback (``hip-mehl replay``), and reports the resident memory of
+the process at each tenth of the run, the wear per cycle (from the results bag), the steps
+that failed and those retried. The run is bounded in count and stops by itself.
+"""
+
+from __future__ import annotations
+
+import argparse
+import resource
+import sys
+import threading
+import time
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+SAMPLES = 70
+
+
+class SoakReport(NamedTuple):
+    cycles: int
+    steps: int
+    failed: int
+    retries: int
+    rss_mb: list[float]
+    """Resident memory at each tenth of the run (and at its end), MB."""
+    wear_per_cycle: list[float]
+    """mm^3/year of each cycle, eq. (44)."""
+    seconds: float
+
+
+def _rss_mb() -> float:
+    with open('/proc/self/statm') as f:
+        return int(f.read().split()[1]) * resource.getpagesize() / 2**20
+
+
+def run(cycles: int, grid: int, out: Path) -> SoakReport:
+    """Replay ``cycles`` subject01 cycles through a node on ``grid x grid`` nodes."""
+    from hip_mehl_ros import bags
+    from hip_mehl_ros.replay import replay
+    from solver import annual_wear_rate
+    from solver.gait import make_cycle
+
+    out.mkdir(parents=True, exist_ok=True)
+    bag = bags.write_input_bag(
+        make_cycle('opensim-subject01', samples_per_cycle=SAMPLES, cycles=cycles), out / 'input'
+    )
+    samples: list[tuple[float, float]] = []
+    done = threading.Event()
+
+    def watch() -> None:
+        while not done.wait(0.5):
+            samples.append((time.monotonic(), _rss_mb()))
+
+    watcher = threading.Thread(target=watch, daemon=True)
+    start = time.monotonic()
+    watcher.start()
+    try:
+        summary = replay(
+            bag, out=out / 'results', overrides={'n_theta': grid, 'n_phi': grid}, progress=None
+        )
+    finally:
+        done.set()
+        watcher.join()
+    seconds = time.monotonic() - start
+    samples.append((time.monotonic(), _rss_mb()))
+    t = np.array([s[0] - start for s in samples])
+    rss = np.array([s[1] for s in samples])
+    at = [
+        float(rss[min(int(np.searchsorted(t, f * seconds)), rss.size - 1)])
+        for f in np.linspace(0.1, 1.0, 10)
+    ]
+    d = bags.read_results(out / 'results')
+    V = np.nan_to_num(d['wear_volume'][SAMPLES - 1 :: SAMPLES], nan=0.0)
+    per_cycle = np.diff(np.concatenate([[0.0], V]))
+    return SoakReport(
+        cycles,
+        summary.steps,
+        summary.failed,
+        summary.retries,
+        at,
+        [annual_wear_rate(float(v)) for v in per_cycle],
+        seconds,
+    )
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(
+        prog='python -m bench.soak',
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument('--cycles', type=int, default=1000)
+    p.add_argument('--grid', type=int, default=9)
+    p.add_argument('--out', type=Path, default=Path('build/soak'))
+    a = p.parse_args(argv)
+    out = a.out / time.strftime('%Y%m%d-%H%M%S')
+    r = run(a.cycles, a.grid, out)
+    print(
+        f'{r.cycles} cycles ({r.steps} steps) on {a.grid}x{a.grid} in {r.seconds:.0f} s: '
+        f'{r.failed} failed, {r.retries} retried'
+    )
+    print('RSS MB at each tenth of the run: ' + ', '.join(f'{x:.0f}' for x in r.rss_mb))
+    w = r.wear_per_cycle
+    marks = sorted({0, 1, 2, 9, *range(99, len(w), 100), len(w) - 1})
+    print('wear per cycle, mm^3/year: ' + ', '.join(f'{k + 1}: {w[k]:.4g}' for k in marks))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
