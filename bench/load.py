@@ -44,6 +44,14 @@ class LoadReport(NamedTuple):
     """Wall time until every sample was answered."""
 
 
+def isolate() -> None:
+    """Keep this run's DDS traffic on this host and in a domain of its own (by process id,
+    as the tests do), so that two runs on one machine do not hear each other's topics."""
+
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    os.environ.setdefault('ROS_DOMAIN_ID', str(10 + os.getpid() % 100))
+
+
 def _rss_mb() -> float:
     with open('/proc/self/statm') as f:
         return int(f.read().split()[1]) * resource.getpagesize() / 2**20
@@ -53,7 +61,7 @@ def run(
     rate: float, seconds: float, grid: int, max_backlog: int, out: Path, timeout: float = 3600.0
 ) -> LoadReport:
     """Stream ``rate * seconds`` samples into a fresh node and recorder; see the module."""
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    isolate()
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import TwistStamped, WrenchStamped
     from hip_mehl_msgs.msg import State

@@ -35,6 +35,15 @@ class SoakReport(NamedTuple):
     seconds: float
 
 
+def isolate() -> None:
+    """Keep this run's DDS traffic on this host and in a domain of its own (by process id,
+    as the tests do), so that two runs on one machine do not hear each other's topics."""
+    import os
+
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    os.environ.setdefault('ROS_DOMAIN_ID', str(10 + os.getpid() % 100))
+
+
 def _rss_mb() -> float:
     with open('/proc/self/statm') as f:
         return int(f.read().split()[1]) * resource.getpagesize() / 2**20
@@ -42,6 +51,7 @@ def _rss_mb() -> float:
 
 def run(cycles: int, grid: int, out: Path) -> SoakReport:
     """Replay ``cycles`` subject01 cycles through a node on ``grid x grid`` nodes."""
+    isolate()
     from hip_mehl_ros import bags
     from hip_mehl_ros.replay import replay
     from solver import annual_wear_rate
