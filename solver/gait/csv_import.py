@@ -9,10 +9,9 @@ Malformed lines are reported with their line number and skipped; nothing else is
 
 from __future__ import annotations
 
-import math
-
 import csv
 import io
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
