@@ -33,7 +33,11 @@ class LoadReport(NamedTuple):
     """Paired input samples in the recording (wrench and twist each)."""
     solved: int
     refused: int
-    """Answered with an error (past max_backlog)."""
+    """Answers with an error (past max_backlog, or an input unpaired, see :attr:`unpaired`)."""
+    unpaired: int
+    """Answers of a wrench or twist whose partner came after a later pair had formed."""
+    answered: int
+    """Published samples with at least one answer of their stamp."""
     rss_mb: list[float]
     """Resident memory of the process, MB, once a second."""
     backlog: list[int]
@@ -134,7 +138,14 @@ def run(
         sender.start()
         rss, backlog, lag = [], [], []
         tick = start + 1.0
-        while len(answers) < count:
+        stamps = {1_000_000_000 + round(k * 1e9 / rate) for k in range(count)}
+        seen: set[int] = set()
+        read = 0
+        while True:
+            seen.update(convert.stamp_ns(m.header.stamp) for m in answers[read:])
+            read = len(answers)
+            if not stamps - seen:
+                break
             executor.spin_once(timeout_sec=0.01)
             if time.monotonic() >= tick:
                 rss.append(_rss_mb())
@@ -143,7 +154,7 @@ def run(
                 lags.clear()
                 tick += 1.0
             if time.monotonic() - start > timeout:
-                msg = f'{len(answers)} of {count} samples answered after {timeout:g} s'
+                msg = f'{len(seen & stamps)} of {count} samples answered after {timeout:g} s'
                 raise RuntimeError(msg)
         sender.join()
         elapsed = time.monotonic() - start
@@ -155,7 +166,12 @@ def run(
     topics = info['topics']
     recorded = min(topics['/hip/wrench']['count'], topics['/hip/twist']['count'])
     refused = sum(not m.converged for m in answers)
-    return LoadReport(count, recorded, len(answers) - refused, refused, rss, backlog, lag, elapsed)
+    unpaired = sum(m.error.startswith('unpaired') for m in answers)
+    solved = len(answers) - refused
+    answered = len(seen & stamps)
+    return LoadReport(
+        count, recorded, solved, refused, unpaired, answered, rss, backlog, lag, elapsed
+    )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -175,7 +191,10 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f'{r.published} samples at {a.rate:g} Hz for {a.seconds:g} s into a {a.grid}x{a.grid} node'
     )
-    print(f'recorded inputs: {r.recorded_inputs}; answered: {r.solved} solved, {r.refused} refused')
+    print(
+        f'recorded inputs: {r.recorded_inputs}; samples answered: {r.answered}; answers: '
+        f'{r.solved} solved, {r.refused} refused ({r.unpaired} of them unpaired inputs)'
+    )
     print(f'all answered after {r.seconds:.1f} s; recording {out}')
     print('| s | RSS MB | backlog | largest lag_s published |\n|---|---|---|---|')
     for k, (m, b, lag) in enumerate(zip(r.rss_mb, r.backlog, r.lag_s, strict=True)):

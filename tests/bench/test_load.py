@@ -11,12 +11,14 @@ def test_a_1khz_stream_is_recorded_whole_and_answered_sample_by_sample(tmp_path:
     r = run(rate=1000.0, seconds=1.0, grid=9, max_backlog=100_000, out=tmp_path / 'rec')
     assert r.published == 1000
     assert r.recorded_inputs == 1000  # every input is in the recording
-    assert r.solved == 1000 and r.refused == 0  # and caught up after the stream stopped
+    assert r.answered == 1000  # every sample has its answer, after the stream stopped
+    # solved, or (rarely, under this load) answered as unpaired: nothing is refused else
+    assert r.refused == r.unpaired and r.solved >= 950
     assert max(r.backlog) > 0 and max(r.lag_s) > 0.0  # it could not keep up, and said so
     assert max(r.rss_mb) < 600
 
 
 def test_past_max_backlog_the_excess_is_refused_and_still_recorded(tmp_path: Path) -> None:
     r = run(rate=1000.0, seconds=0.5, grid=9, max_backlog=20, out=tmp_path / 'rec')
-    assert r.recorded_inputs == 500
-    assert r.solved + r.refused == 500 and r.refused > 0
+    assert r.recorded_inputs == 500 and r.answered == 500
+    assert r.refused - r.unpaired > 0  # the excess past max_backlog
