@@ -16,8 +16,6 @@ and time and stops by itself.
 from __future__ import annotations
 
 import argparse
-import os
-import resource
 import sys
 import threading
 import time
@@ -25,6 +23,8 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
+
+from bench.process import isolate_dds, rss_mb
 
 
 class LoadReport(NamedTuple):
@@ -48,24 +48,11 @@ class LoadReport(NamedTuple):
     """Wall time until every sample was answered."""
 
 
-def isolate() -> None:
-    """Keep this run's DDS traffic on this host and in a domain of its own (by process id,
-    as the tests do), so that two runs on one machine do not hear each other's topics."""
-
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    os.environ.setdefault('ROS_DOMAIN_ID', str(10 + os.getpid() % 100))
-
-
-def _rss_mb() -> float:
-    with open('/proc/self/statm') as f:
-        return int(f.read().split()[1]) * resource.getpagesize() / 2**20
-
-
 def run(
     rate: float, seconds: float, grid: int, max_backlog: int, out: Path, timeout: float = 3600.0
 ) -> LoadReport:
     """Stream ``rate * seconds`` samples into a fresh node and recorder; see the module."""
-    isolate()
+    isolate_dds()
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import TwistStamped, WrenchStamped
     from hip_mehl_msgs.msg import State
@@ -148,7 +135,7 @@ def run(
                 break
             executor.spin_once(timeout_sec=0.01)
             if time.monotonic() >= tick:
-                rss.append(_rss_mb())
+                rss.append(rss_mb())
                 backlog.append(node.backlog)
                 lag.append(max(lags, default=0.0))
                 lags.clear()

@@ -29,7 +29,6 @@ from __future__ import annotations
 import argparse
 import json
 import re
-import resource
 import sys
 import time
 from pathlib import Path
@@ -37,6 +36,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from bench.process import peak_rss_mb, rss_mb
 from bench.reference_analysis import reference_cycle
 
 SAMPLES = 70
@@ -127,17 +127,17 @@ def measure(setting: Setting, max_cycles: int, log: Any = sys.stderr) -> dict[st
     if warm is not s:
         warm.restore(s.state)
     wear = [first.wear]
-    rss = [_rss_mb()]
+    rss = [rss_mb()]
     last = first
     while not settled(wear, 0.01) and len(wear) < max_cycles:
         last = _play(warm, N, W, dt)
         wear.append(last.wear)
-        rss.append(_rss_mb())
+        rss.append(rss_mb())
     if warm is not s:  # the timed periodic cycle with the setting's own algorithm
         s.restore(warm.state)
         last = _play(s, N, W, dt)
         wear.append(last.wear)
-        rss.append(_rss_mb())
+        rss.append(rss_mb())
     print(
         f'{setting.name}: {len(wear)} cycles, wear {wear[0]:.3g} ... {wear[-1]:.3g}',
         file=log,
@@ -149,14 +149,8 @@ def measure(setting: Setting, max_cycles: int, log: Any = sys.stderr) -> dict[st
         'cycles': len(wear),
         'settled': settled(wear, 0.01),
         'rss_mb': rss,
-        'peak_rss_mb': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+        'peak_rss_mb': peak_rss_mb(),
     }
-
-
-def _rss_mb() -> float:
-    """Resident memory of this process now, MB."""
-    with open('/proc/self/statm') as f:
-        return int(f.read().split()[1]) * resource.getpagesize() / 2**20
 
 
 def measure_alone(setting: Setting, max_cycles: int) -> dict[str, Any]:

@@ -11,7 +11,6 @@ that failed and those retried. The run is bounded in count and stops by itself.
 from __future__ import annotations
 
 import argparse
-import resource
 import sys
 import threading
 import time
@@ -19,6 +18,8 @@ from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
+
+from bench.process import isolate_dds, rss_mb
 
 SAMPLES = 70
 
@@ -35,23 +36,9 @@ class SoakReport(NamedTuple):
     seconds: float
 
 
-def isolate() -> None:
-    """Keep this run's DDS traffic on this host and in a domain of its own (by process id,
-    as the tests do), so that two runs on one machine do not hear each other's topics."""
-    import os
-
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    os.environ.setdefault('ROS_DOMAIN_ID', str(10 + os.getpid() % 100))
-
-
-def _rss_mb() -> float:
-    with open('/proc/self/statm') as f:
-        return int(f.read().split()[1]) * resource.getpagesize() / 2**20
-
-
 def run(cycles: int, grid: int, out: Path) -> SoakReport:
     """Replay ``cycles`` subject01 cycles through a node on ``grid x grid`` nodes."""
-    isolate()
+    isolate_dds()
     from hip_mehl_ros import bags
     from hip_mehl_ros.replay import replay
     from solver import annual_wear_rate
@@ -66,7 +53,7 @@ def run(cycles: int, grid: int, out: Path) -> SoakReport:
 
     def watch() -> None:
         while not done.wait(0.5):
-            samples.append((time.monotonic(), _rss_mb()))
+            samples.append((time.monotonic(), rss_mb()))
 
     watcher = threading.Thread(target=watch, daemon=True)
     start = time.monotonic()
@@ -79,7 +66,7 @@ def run(cycles: int, grid: int, out: Path) -> SoakReport:
         done.set()
         watcher.join()
     seconds = time.monotonic() - start
-    samples.append((time.monotonic(), _rss_mb()))
+    samples.append((time.monotonic(), rss_mb()))
     t = np.array([s[0] - start for s in samples])
     rss = np.array([s[1] for s in samples])
     at = [

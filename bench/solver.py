@@ -21,7 +21,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import resource
 import subprocess
 import sys
 import tempfile
@@ -29,6 +28,8 @@ import time
 from typing import Any
 
 import numpy as np
+
+from bench.process import peak_rss_mb, rss_mb
 
 SAMPLES_PER_CYCLE = 70
 
@@ -73,7 +74,7 @@ def worker(
         h_min.append(r.h_min)
         vol.append(r.wear_volume - V0)
         if (k + 1) % SAMPLES_PER_CYCLE == 0:
-            rss.append(_rss_mb())
+            rss.append(rss_mb())
     return {
         'algorithm': algorithm,
         'n': n,
@@ -86,18 +87,9 @@ def worker(
         'p_max': p_max,
         'h_min': h_min,
         'wear_volume': vol,
-        'peak_rss_mb': _peak_rss_mb(),
+        'peak_rss_mb': peak_rss_mb(),
         'rss_per_cycle_mb': rss,
     }
-
-
-def _peak_rss_mb() -> float:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-
-
-def _rss_mb() -> float:
-    with open('/proc/self/statm') as f:
-        return int(f.read().split()[1]) * resource.getpagesize() / 2**20
 
 
 def _run(
