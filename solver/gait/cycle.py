@@ -9,7 +9,7 @@ angles follow the same anatomical signs, so a left hip reads exactly like a righ
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -70,6 +70,16 @@ class GaitCycle:
     description: str
     licence: str
     extra: dict[str, str] = field(default_factory=dict)
+
+    def samples(self, part: slice) -> GaitCycle:
+        """The same cycle cut to the samples ``part`` (e.g. ``slice(12)``: the first 12)."""
+        return replace(
+            self,
+            time=self.time[part],
+            load=self.load[part],
+            omega=self.omega[part],
+            angles=self.angles[part],
+        )
 
     def metadata(self) -> dict[str, str]:
         """Provenance as strings (for bag metadata)."""

@@ -18,16 +18,7 @@ from solver.gait import make_cycle
 
 @pytest.fixture(scope='module')
 def short_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    cycle = make_cycle('opensim-subject01', samples_per_cycle=70)
-    short = cycle.__class__(
-        **{
-            **cycle.__dict__,
-            'time': cycle.time[:12],
-            'load': cycle.load[:12],
-            'omega': cycle.omega[:12],
-            'angles': cycle.angles[:12],
-        }
-    )
+    short = make_cycle('opensim-subject01', samples_per_cycle=70).samples(slice(12))
     return bags.write_input_bag(short, tmp_path_factory.mktemp('bags') / 'short')
 
 
@@ -184,16 +175,7 @@ def test_export_to_npz(results, tmp_path: Path) -> None:
 
 
 def _part(cycle_bag_dir: Path, part: slice) -> Path:
-    cycle = make_cycle('opensim-subject01', samples_per_cycle=70)
-    piece = cycle.__class__(
-        **{
-            **cycle.__dict__,
-            'time': cycle.time[part],
-            'load': cycle.load[part],
-            'omega': cycle.omega[part],
-            'angles': cycle.angles[part],
-        }
-    )
+    piece = make_cycle('opensim-subject01', samples_per_cycle=70).samples(part)
     return bags.write_input_bag(piece, cycle_bag_dir)
 
 

@@ -19,16 +19,7 @@ from solver.gait import make_cycle
 
 @pytest.fixture(scope='module')
 def graded_results(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    c = make_cycle('opensim-subject01', samples_per_cycle=70)
-    short = c.__class__(
-        **{
-            **c.__dict__,
-            'time': c.time[:6],
-            'load': c.load[:6],
-            'omega': c.omega[:6],
-            'angles': c.angles[:6],
-        }
-    )
+    short = make_cycle('opensim-subject01', samples_per_cycle=70).samples(slice(6))
     bag = bags.write_input_bag(short, tmp_path_factory.mktemp('bags') / 'short')
     out = tmp_path_factory.mktemp('results') / 'graded'
     overrides = {'n_theta': 13, 'n_phi': 15, 'grid_grading': 3.0}

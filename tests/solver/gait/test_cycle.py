@@ -129,3 +129,13 @@ def test_the_default_data_ships_inside_the_repository(monkeypatch: pytest.Monkey
     assert 'CC BY 3.0' in (data / 'PROVENANCE.md').read_text()
     monkeypatch.setenv('HIP_MEHL_DATA', '/elsewhere/opensim')
     assert default_data_dir() == Path('/elsewhere/opensim')
+
+
+def test_a_cycle_cut_to_some_samples_keeps_them_and_its_provenance() -> None:
+    c = make_cycle('opensim-subject01', samples_per_cycle=70)
+    part = c.samples(slice(10, 20))
+    assert np.array_equal(part.time, c.time[10:20]) and part.load.shape == (10, 3)
+    assert np.array_equal(part.angles, c.angles[10:20]) and part.metadata() == {
+        **c.metadata(),
+        'samples': '10',
+    }
