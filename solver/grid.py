@@ -45,6 +45,10 @@ class Grid:
     """(n_phi - 1,) phi_{j+1} - phi_j, rad."""
     phi_cell_width: Array
     """(n_phi,) control widths in phi, rad."""
+    face_coefficients: tuple[Array, Array, Array, Array]
+    """The face factors of the Reynolds rows, built once: for row i, sin(theta_{i-1/2}) /
+    (Dt_{i-1/2} dt_i) and sin(theta_{i+1/2}) / (Dt_{i+1/2} dt_i) (n_theta,); for column
+    j, 1 / (Dp_{j-1/2} dp_j) and 1 / (Dp_{j+1/2} dp_j) (n_phi,); 0 at the rim."""
     r_hat: Array
     """(3, n_theta, n_phi) radial unit vectors, eq. (16)."""
     e_theta: Array
@@ -164,6 +168,7 @@ def make_grid(
                 raise ValueError(msg)
     theta, t_face, t_cell = _widths(None if theta is None else np.asarray(theta, float), n_theta)
     phi, p_face, p_cell = _widths(None if phi is None else np.asarray(phi, float), n_phi)
+    sin_face = np.sin(0.5 * (theta[1:] + theta[:-1]))
     T, P = np.meshgrid(theta, phi, indexing='ij')
     r_hat = np.stack([np.sin(T) * np.cos(P), np.sin(T) * np.sin(P), np.cos(T)])
     e_theta = np.stack([np.cos(T) * np.cos(P), np.cos(T) * np.sin(P), -np.sin(T)])
@@ -184,11 +189,12 @@ def make_grid(
         theta_cell_width=t_cell,
         phi_face_width=p_face,
         phi_cell_width=p_cell,
+        face_coefficients=_face_coefficients(sin_face, t_face, t_cell, p_face, p_cell),
         r_hat=r_hat,
         e_theta=e_theta,
         e_phi=e_phi,
         sin_theta=np.sin(theta)[:, None],
-        sin_theta_face=np.sin(0.5 * (theta[1:] + theta[:-1]))[:, None],
+        sin_theta_face=sin_face[:, None],
         weights=np.outer(t_cell, p_cell),
         interior=interior,
         rows=rows,
@@ -201,6 +207,19 @@ def make_grid(
         lu_indptr=lu_slot.indptr.astype(np.int32),
         lu_order=lu_slot.data.astype(np.int64) - 1,
     )
+
+
+def _face_coefficients(
+    sin_face: Array, t_face: Array, t_cell: Array, p_face: Array, p_cell: Array
+) -> tuple[Array, Array, Array, Array]:
+    """See :attr:`Grid.face_coefficients`."""
+    a_n, a_s = np.zeros(t_cell.size), np.zeros(t_cell.size)
+    a_n[1:-1] = sin_face[:-1] / (t_face[:-1] * t_cell[1:-1])
+    a_s[1:-1] = sin_face[1:] / (t_face[1:] * t_cell[1:-1])
+    a_w, a_e = np.zeros(p_cell.size), np.zeros(p_cell.size)
+    a_w[1:-1] = 1.0 / (p_face[:-1] * p_cell[1:-1])
+    a_e[1:-1] = 1.0 / (p_face[1:] * p_cell[1:-1])
+    return a_n, a_s, a_w, a_e
 
 
 def _slots(rows: NDArray[np.int64], cols: NDArray[np.int64], m: int) -> sp.csc_matrix:

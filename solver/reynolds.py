@@ -92,21 +92,21 @@ def residual_d_dn(grid: Grid, R: float, dt: float, state: LocalState, p: Array) 
 def _geometry(
     grid: Grid, R: float, dt: float
 ) -> tuple[Array, Array, Array, Array, Array, float, float, Array, Array]:
-    """The grid factors of the rows: sin(theta_i) (nt,); the face coefficients of row i,
-    sin(theta_{i-1/2}) / (Dt_{i-1/2} dt_i) and sin(theta_{i+1/2}) / (Dt_{i+1/2} dt_i)
-    (nt,); those of column j in phi, 1 / (Dp_{j-1/2} dp_j) and 1 / (Dp_{j+1/2} dp_j)
-    (np,); R (m); dt (s); the control widths dt_i (nt,) and dp_j (np,), rad. The rim
-    entries are unused."""
-    sf, tf, tc = grid.sin_theta_face[:, 0], grid.theta_face_width, grid.theta_cell_width
-    pf, pc = grid.phi_face_width, grid.phi_cell_width
-    nt, n_p = tc.size, pc.size
-    a_n, a_s = np.zeros(nt), np.zeros(nt)
-    a_n[1:-1] = sf[:-1] / (tf[:-1] * tc[1:-1])
-    a_s[1:-1] = sf[1:] / (tf[1:] * tc[1:-1])
-    a_w, a_e = np.zeros(n_p), np.zeros(n_p)
-    a_w[1:-1] = 1.0 / (pf[:-1] * pc[1:-1])
-    a_e[1:-1] = 1.0 / (pf[1:] * pc[1:-1])
-    return grid.sin_theta[:, 0], a_n, a_s, a_w, a_e, R, dt, tc, pc
+    """The grid factors of the rows: sin(theta_i) (nt,); the face coefficients of
+    :attr:`solver.grid.Grid.face_coefficients`; R (m); dt (s); the control widths dt_i
+    (nt,) and dp_j (np,), rad."""
+    a_n, a_s, a_w, a_e = grid.face_coefficients
+    return (
+        grid.sin_theta[:, 0],
+        a_n,
+        a_s,
+        a_w,
+        a_e,
+        R,
+        dt,
+        grid.theta_cell_width,
+        grid.phi_cell_width,
+    )
 
 
 _jit = numba.njit(cache=True, nogil=True)
