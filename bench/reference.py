@@ -35,7 +35,7 @@ import json
 import math
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -58,28 +58,56 @@ class Level(NamedTuple):
     nodes: int
     """Nodes a side (n_theta = n_phi), rim included."""
     substeps: int
-    """Backward-Euler steps per sample."""
+    """Time steps per sample."""
+    scheme: str = 'euler'
+    """``euler``: backward Euler, played cycle after cycle (``NxK``). ``bdf2``: BDF2, its
+    periodic state solved by :func:`solver.periodic.periodic` at the tight tolerances
+    :data:`TIGHT` (``NbK``)."""
 
     @property
     def name(self) -> str:
-        return f'{self.nodes}x{self.substeps}'
+        return f'{self.nodes}{"b" if self.scheme == "bdf2" else "x"}{self.substeps}'
 
     @property
     def h(self) -> float:
         """Grid spacing, rad."""
         return math.pi / (self.nodes - 1)
 
+    @property
+    def parameters(self) -> dict[str, Any]:
+        """The solver parameters of the level beyond Table 1's."""
+        P: dict[str, Any] = {
+            'n_theta': self.nodes,
+            'n_phi': self.nodes,
+            'substeps': self.substeps,
+            'start': 'dry',
+        }
+        if self.scheme == 'bdf2':
+            P |= {'time_scheme': 'bdf2', **TIGHT}
+        return P
+
     @classmethod
     def parse(cls, text: str) -> Level:
+        t = text.lower()
+        sep = 'b' if 'b' in t else 'x'
         try:
-            n, k = (int(x) for x in text.lower().split('x'))
+            n, k = (int(x) for x in t.split(sep))
         except ValueError:
-            msg = f'a level looks like 81x4 (nodes a side x substeps), got {text!r}'
+            msg = (
+                'a level looks like 81x4 (nodes a side x backward-Euler substeps) or 81b2 '
+                f'(BDF2 steps per sample), got {text!r}'
+            )
             raise SystemExit(msg) from None
         if n < 5 or k < 1:
             msg = f'level {text!r}: at least 5 nodes a side and 1 substep'
             raise SystemExit(msg)
-        return cls(n, k)
+        return cls(n, k, 'bdf2' if sep == 'b' else 'euler')
+
+
+TIGHT = {'tol_N': 1e-4, 'tol_p': 1e-6}
+"""Solver tolerances of the BDF2 levels. At Table 1's (1e-2 on the load, 1e-5 on p_t) the
+cycle map of 41 x 41 graded 2 keeps a noise of 1-2 % in the wear per cycle and alternates
+between two cycles; at these it settles (docs/accuracy.md)."""
 
 
 @dataclass
@@ -97,12 +125,23 @@ class Record:
     seconds: float
     """Wall time spent so far, s."""
     done: bool
+    extra: dict[str, Any] = field(default_factory=dict)
+    """Of a BDF2 level: ``periodic_mm3_per_year`` (the mean of the last cycles), ``noise``
+    (half their range), ``residuals``, ``mixed`` and ``cycles_played`` of the iteration."""
+
+    @property
+    def periodic_wear(self) -> float:
+        """The periodic wear per cycle, mm^3/year: the iteration's mean for a BDF2 level,
+        the last cycle's for a marched one."""
+        return float(self.extra.get('periodic_mm3_per_year', self.cycle_wear[-1]))
 
     def to_json(self) -> dict[str, Any]:
         return {
             'source': self.source,
             'nodes': self.level.nodes,
             'substeps': self.level.substeps,
+            'time_scheme': self.level.scheme,
+            'parameters': self.level.parameters,
             'samples_per_cycle': SAMPLES_PER_CYCLE,
             'start': 'dry',
             'cycle_wear_mm3_per_year': self.cycle_wear,
@@ -110,19 +149,24 @@ class Record:
             'latest_cycle': self.latest,
             'seconds': self.seconds,
             'periodic': self.done,
+            **self.extra,
         }
 
     @classmethod
     def from_json(cls, data: dict[str, Any]) -> Record:
         return cls(
             data['source'],
-            Level(data['nodes'], data['substeps']),
+            Level(data['nodes'], data['substeps'], data.get('time_scheme', 'euler')),
             list(data['cycle_wear_mm3_per_year']),
             data['first_cycle'],
             data['latest_cycle'],
             float(data['seconds']),
             bool(data['periodic']),
+            {k: data[k] for k in EXTRA if k in data},
         )
+
+
+EXTRA = ('periodic_mm3_per_year', 'noise', 'residuals', 'mixed', 'cycles_played')
 
 
 def record_path(source: str, level: Level) -> Path:
@@ -159,11 +203,14 @@ def run_level(
     times: int = 2,
 ) -> Record:
     """Play ``level`` on to the periodic state (``times`` changes in a row below ``tol``, or
-    ``max_cycles``), resuming from disk; a record settled by a looser test goes on."""
+    ``max_cycles``), resuming from disk; a record settled by a looser test goes on. A BDF2
+    level solves for it (:func:`run_periodic_level`)."""
     from solver import Parameters, Solver, SolverState, annual_wear_rate
     from solver.gait import cup_frame_inputs
 
-    P = Parameters(n_theta=level.nodes, n_phi=level.nodes, substeps=level.substeps, start='dry')
+    if level.scheme == 'bdf2':
+        return run_periodic_level(source, level, max_cycles, tol, log)
+    P = Parameters(**level.parameters)
     N, W, dt = cup_frame_inputs(P, samples_per_cycle=SAMPLES_PER_CYCLE, source=SOURCES[source])
     s = Solver(P)
     rec = load_record(source, level)
@@ -207,6 +254,88 @@ def run_level(
             + (' periodic' if rec.done else ''),
             file=log,
             flush=True,
+        )
+    return rec
+
+
+def _series(results: list[Any]) -> dict[str, list[Any]]:
+    return {
+        'n': [[float(x) for x in r.eccentricity] for r in results],
+        'p_max': [r.p_max for r in results],
+        'h_min': [r.h_min for r in results],
+        'dV': [r.wear_volume_increment for r in results],
+        'full': [r.full_film for r in results],
+    }
+
+
+def run_periodic_level(
+    source: str, level: Level, max_cycles: int, tol: float, log: Any = sys.stderr
+) -> Record:
+    """Solve for the periodic state of a BDF2 level (:func:`solver.periodic.periodic`, wear
+    settled to ``tol`` over 3 cycles), saving the iteration after every cycle and resuming
+    from it."""
+    from solver import Parameters, annual_wear_rate
+    from solver.gait import cup_frame_inputs
+    from solver.periodic import Iteration, periodic
+    from solver.runin import Gait
+
+    P = Parameters(**level.parameters)
+    N, W, dt = cup_frame_inputs(P, samples_per_cycle=SAMPLES_PER_CYCLE, source=SOURCES[source])
+    gait = Gait(N, W, dt, np.zeros(3))
+    rec = load_record(source, level)
+    it_file = CHECKPOINTS / f'{source}-{level.name}-iteration.npz'
+    resume = None
+    if rec is not None and it_file.is_file():
+        with np.load(it_file) as z:
+            resume = Iteration.from_arrays({k: z[k] for k in z.files})
+    else:
+        rec = Record(source, level, [], {}, {}, 0.0, False)
+    assert rec is not None
+    clock = [time.perf_counter()]
+
+    def after_cycle(it: Iteration, results: list[Any]) -> None:
+        assert rec is not None
+        now = time.perf_counter()
+        rec.seconds += now - clock[0]
+        clock[0] = now
+        rec.cycle_wear = [annual_wear_rate(w) for w in it.wear]
+        if len(it.wear) == 1:
+            rec.first = _series(results)
+        rec.latest = _series(results)
+        rec.done = it.converged
+        win = rec.cycle_wear[-3:]
+        rec.extra = {
+            'periodic_mm3_per_year': float(np.mean(win)),
+            'noise': 0.5 * (max(win) - min(win)),
+            'residuals': list(it.residuals),
+            'mixed': list(it.mixed),
+            'cycles_played': it.played,
+        }
+        CHECKPOINTS.mkdir(parents=True, exist_ok=True)
+        tmp = it_file.with_suffix('.tmp.npz')
+        np.savez(tmp, **it.to_arrays())  # type: ignore[arg-type]
+        tmp.replace(it_file)
+        state_file = CHECKPOINTS / f'{source}-{level.name}.npz'
+        np.savez(state_file.with_suffix('.tmp.npz'), **it.plain.to_arrays())  # type: ignore[arg-type]
+        state_file.with_suffix('.tmp.npz').replace(state_file)
+        _write(record_path(source, level), json.dumps(rec.to_json()))
+        print(
+            f'{source} {level.name}: cycle {it.played} wear {rec.cycle_wear[-1]:.4g} '
+            f'mm^3/year, residual {it.residuals[-1] if it.residuals else float("nan"):.3g}, '
+            f'{rec.seconds / it.played:.0f} s/cycle' + (' periodic' if it.converged else ''),
+            file=log,
+            flush=True,
+        )
+
+    if not rec.done:
+        periodic(
+            P,
+            gait,
+            tol=tol,
+            max_cycles=max_cycles,
+            resume=resume,
+            after_cycle=after_cycle,
+            progress=lambda line: print(f'  {level.name} {line}', file=log, flush=True),
         )
     return rec
 
@@ -280,7 +409,7 @@ def regimes(source: str, level: Level) -> tuple[Regimes, Regimes | None]:
     from solver.gait import cup_frame_inputs
     from solver.reynolds import area_weights
 
-    P = Parameters(n_theta=level.nodes, n_phi=level.nodes, substeps=level.substeps, start='dry')
+    P = Parameters(**level.parameters)
     N, W, dt = cup_frame_inputs(P, samples_per_cycle=SAMPLES_PER_CYCLE, source=SOURCES[source])
 
     def cycle(s: Solver) -> Regimes:
@@ -332,7 +461,13 @@ def _main_args(argv: list[str] | None) -> argparse.Namespace:
     r.add_argument('--source', choices=sorted(SOURCES), default='subject01')
     r.add_argument('--levels', default='41x8,81x8,161x8,81x2,81x4,81x16')
     r.add_argument('--max-cycles', type=int, default=40)
-    r.add_argument('--tol', type=float, default=0.01)
+    r.add_argument(
+        '--tol',
+        type=float,
+        default=None,
+        help='marched levels: change per cycle (default 0.01); BDF2 levels: the periodic '
+        'iteration tolerance (default 1e-3)',
+    )
     r.add_argument('--times', type=int, default=2, help='changes in a row below --tol (default 2)')
     a = sub.add_parser('analyse')
     a.add_argument('--source', choices=sorted(SOURCES), default='subject01')
@@ -346,7 +481,9 @@ def main(argv: list[str] | None = None) -> int:
     args = _main_args(argv)
     if args.command == 'run':
         for text in args.levels.split(','):
-            run_level(args.source, Level.parse(text), args.max_cycles, args.tol, times=args.times)
+            level = Level.parse(text)
+            tol = args.tol or (1e-3 if level.scheme == 'bdf2' else 0.01)
+            run_level(args.source, level, args.max_cycles, tol, times=args.times)
         return 0
     if args.command == 'regimes':
         print(

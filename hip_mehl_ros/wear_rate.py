@@ -28,7 +28,7 @@ from solver.gait.cycle import BODY_WEIGHT_SUBJECT01
 from solver.rest import STANDING_LOAD_BW
 from solver.runin import Gait, Periodic, RunInTable, periodic_state, run_in_row, table_from_rows
 
-CACHE_VERSION = 1
+CACHE_VERSION = 2
 """Part of every cache key: raise it when the solver's results change."""
 
 
@@ -88,7 +88,7 @@ class CachedTable:
 
     @classmethod
     def open(
-        cls, cache: Path, P: Parameters, gait: Gait, tol: float = 0.02, max_warmup: int = 20
+        cls, cache: Path, P: Parameters, gait: Gait, tol: float = 2e-3, max_warmup: int = 30
     ) -> CachedTable:
         h = hashlib.sha256()
         for a in (gait.load, gait.omega, gait.standing, np.array([gait.dt, tol, max_warmup])):
@@ -104,13 +104,15 @@ class CachedTable:
                 arrays = {k: z[k] for k in z.files}
             wear = tuple(float(x) for x in arrays.pop('warmup_wear'))
             converged = bool(arrays.pop('warmup_converged'))
-            return Periodic(SolverState.from_arrays(arrays), wear, converged)
+            window = int(arrays.pop('warmup_window'))
+            return Periodic(SolverState.from_arrays(arrays), wear, converged, window)
         p = periodic_state(self.P, self.gait, self.tol, self.max_warmup, _say(progress))
         self.directory.mkdir(parents=True, exist_ok=True)
         _save(
             f,
             warmup_wear=np.array(p.wear),
             warmup_converged=np.array(p.converged),
+            warmup_window=np.array(p.window),
             **p.state.to_arrays(),
         )
         (self.directory / 'setting.json').write_text(json.dumps(self.P.to_dict(), indent=1))

@@ -12,6 +12,15 @@ ALGORITHMS = ('coupled', 'reference')
 """``coupled``: one Newton on pressure and eccentricity (load rows bordered onto the Reynolds
 Jacobian). ``reference``: the paper's nested Newton of section 2.4, eqs. (38)-(43)."""
 
+TIME_SCHEMES = ('euler', 'bdf2')
+"""How a step integrates the time derivatives of the film content rho h (17) and of the
+head position (the squeeze velocity of (21)-(24)): ``euler`` is backward Euler (the paper's,
+first order), with the wear (14) accumulated by the rectangle rule at the step's end;
+``bdf2`` is the variable-step second-order backward differentiation formula, with the
+wear by the trapezoidal rule. ``bdf2`` takes a backward-Euler step where there is no
+history: the first step, after a restore without one, after a dropout of the input, and
+where a step grows by more than :data:`solver.solver.BDF2_MAX_RATIO`."""
+
 STARTS = ('dry', 'separated')
 """``dry`` (the default): the joint starts from rest, its film drained under the first load,
 the head at the dry-contact position of that load. ``separated``: the head starts centred
@@ -114,6 +123,9 @@ class Parameters:
     tolerance, up to ``max_substeps`` (step doubling; the finer answer is kept)."""
     max_substeps: int = 32
     """Most backward-Euler steps per sample of the adaptive time step (-)."""
+    time_scheme: str = 'euler'
+    """``'euler'`` (backward Euler, the paper's) or ``'bdf2'`` (second order in time):
+    :data:`TIME_SCHEMES`."""
     algorithm: str = 'coupled'
     """``'coupled'`` or ``'reference'`` (the paper's nested Newton)."""
     start: str = 'dry'
@@ -183,6 +195,8 @@ class Parameters:
                 _fail(f'band_{d}_lo', lo, f'the band [{lo!r}, {hi!r}] misses (0, pi)')
         if self.algorithm not in ALGORITHMS:
             _fail('algorithm', self.algorithm, f'must be one of {ALGORITHMS}')
+        if self.time_scheme not in TIME_SCHEMES:
+            _fail('time_scheme', self.time_scheme, f'must be one of {TIME_SCHEMES}')
         if self.start not in STARTS:
             _fail('start', self.start, f'must be one of {STARTS}')
 

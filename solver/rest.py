@@ -59,11 +59,13 @@ def rest(
 ) -> list[StepResult]:
     """Hold ``s`` at the static ``load`` (N, cup frame) with omega = 0 for ``duration`` s.
 
-    The steps hold their inputs (``after_gap``: a rest is not interpolated from the last
-    gait sample). Returns the result of each step; a rest of zero length changes nothing.
+    The first step holds its inputs (``after_gap``: a rest is not interpolated from the
+    last gait sample); the later ones interpolate between equal inputs, which holds them
+    too, and keep the time history of the rest's own steps. Returns the result of each
+    step; a rest of zero length changes nothing.
     """
     N = np.asarray(load, dtype=float)
     return [
-        s.step(load=N, omega=np.zeros(3), dt=float(h), after_gap=True)
-        for h in rest_steps(duration, first_dt, growth)
+        s.step(load=N, omega=np.zeros(3), dt=float(h), after_gap=k == 0)
+        for k, h in enumerate(rest_steps(duration, first_dt, growth))
     ]

@@ -1,7 +1,7 @@
 """The run-in table (#17): the wear of each gait cycle after a rest, against the rest's length.
 
-The joint first walks until the periodic state of continuous walking (the wear per cycle
-changes by less than ``tol`` from one cycle to the next, or ``max_warmup`` cycles). From that
+The joint first walks into the periodic state of continuous walking, solved for by
+:func:`solver.periodic.periodic` (at most ``max_warmup`` cycles). From that
 state it rests for r seconds under the standing load (:func:`solver.rest.rest`) and then
 walks ``cycles`` cycles; row r of the table is the wear of each of them. ``r = inf`` is the
 drained joint, the dry start (``Parameters.start = 'dry'``) of a fresh solver. A rest of zero
@@ -23,6 +23,7 @@ from numpy.typing import NDArray
 
 from solver.errors import ParameterError
 from solver.parameters import Parameters
+from solver.periodic import Gait, periodic, play_cycle
 from solver.rest import rest
 from solver.solver import Solver, SolverState
 
@@ -34,71 +35,45 @@ TAIL_RATIO_MAX = 0.9
 geometrically with the ratio of its last two cycles, at most this (:meth:`RunInTable.row`)."""
 
 
-@dataclass(frozen=True)
-class Gait:
-    """One gait cycle in the cup frame: loads (k, 3) N, angular velocities (k, 3) rad/s,
-    sample spacing ``dt`` s; and the standing load of a rest, (3,) N."""
-
-    load: Array
-    omega: Array
-    dt: float
-    standing: Array
-
-    @property
-    def period(self) -> float:
-        """Cycle period, s."""
-        return self.dt * len(self.load)
-
-
 def walk(s: Solver, gait: Gait) -> float:
     """Walk one cycle of ``gait`` from the state of ``s``; its wear volume, m^3."""
-    return float(
-        sum(
-            s.step(load=gait.load[k], omega=gait.omega[k], dt=gait.dt).wear_volume_increment
-            for k in range(len(gait.load))
-        )
-    )
+    return float(sum(r.wear_volume_increment for r in play_cycle(s, gait)))
 
 
 @dataclass(frozen=True)
 class Periodic:
     """The periodic state of continuous walking: the state at the end of the last warm-up
-    cycle and the wear of each warm-up cycle, m^3."""
+    cycle, the wear of each warm-up cycle (m^3), and the cycles the periodic wear is the
+    mean of."""
 
     state: SolverState
     wear: tuple[float, ...]
     converged: bool
-    """Whether the last two cycles differ by less than the tolerance."""
+    """Whether the warm-up settled (:func:`solver.periodic.periodic`)."""
+    window: int = 1
 
     @property
     def cycle_wear(self) -> float:
-        """The wear of one cycle of continuous walking, m^3 (the last warm-up cycle)."""
-        return self.wear[-1]
+        """The wear of one cycle of continuous walking, m^3: the mean of the last
+        ``window`` warm-up cycles."""
+        return float(np.mean(self.wear[-self.window :]))
 
 
 def periodic_state(
     P: Parameters,
     gait: Gait,
-    tol: float = 0.02,
-    max_warmup: int = 20,
+    tol: float = 2e-3,
+    max_warmup: int = 30,
     progress: Progress | None = None,
 ) -> Periodic:
-    """Walk from rest until the wear per cycle changes by less than ``tol`` (relative) from
-    one cycle to the next, at least 3 and at most ``max_warmup`` cycles."""
+    """The periodic state of walking ``gait`` from rest (:func:`solver.periodic.periodic`:
+    the wear of the last 3 cycles within ``tol`` of their mean, at most ``max_warmup``
+    cycles)."""
     if max_warmup < 3 or not tol > 0:
         msg = f'max_warmup = {max_warmup}, tol = {tol}: need max_warmup >= 3 and tol > 0'
         raise ParameterError(msg)
-    s = Solver(P)
-    wear: list[float] = []
-    converged = False
-    while len(wear) < max_warmup:
-        wear.append(walk(s, gait))
-        if progress:
-            progress(f'warm-up cycle {len(wear)}: {wear[-1] * 1e9:.4e} mm^3')
-        if len(wear) >= 3 and abs(wear[-1] - wear[-2]) <= tol * abs(wear[-1]):
-            converged = True
-            break
-    return Periodic(s.state, tuple(wear), converged)
+    p = periodic(P, gait, tol=tol, max_cycles=max_warmup, progress=progress)
+    return Periodic(p.state, p.wear, p.converged, p.window)
 
 
 def run_in_row(

@@ -27,13 +27,17 @@ Array = NDArray[np.float64]
 RETRY_FACTORS = (2, 4)
 """A sample that does not converge is solved again in 2 and then 4 times its substeps."""
 
+BDF2_MAX_RATIO = 2.4
+"""Largest ratio of a step to the one before that the variable-step BDF2 takes (it is
+zero-stable below 1 + sqrt(2)); a step that grows more is a backward-Euler step."""
+
 
 @dataclass(frozen=True)
 class SolverState:
     """What the solver carries from one step to the next (all SI)."""
 
     steps: int
-    """Converged backward-Euler steps so far (each substep counts)."""
+    """Converged time steps so far (each substep counts)."""
     eccentricity: Array
     """(3,) dimensionless eccentricity n of the last step."""
     eccentricity_rate: Array
@@ -62,6 +66,36 @@ class SolverState:
     wear_scale: float = 0.0
     """The largest wear volume increment of one sample so far, m^3: the floor under the
     relative wear error of the adaptive controller (``Parameters.substep_tol``)."""
+    time_scheme: str = 'euler'
+    """The ``Parameters.time_scheme`` the state was made with; a solver of the other
+    scheme refuses it."""
+    rho_h_before: Array = field(default_factory=lambda: np.zeros(0))
+    """(nt, np) rho h of the step before the last, kg/m^2 (``bdf2``); empty without a
+    history (then the next step is backward Euler)."""
+    eccentricity_before: Array = field(default_factory=lambda: np.zeros(0))
+    """(3,) n of the step before the last (``bdf2``); empty without a history."""
+    last_dt: float = 0.0
+    """Length of the last step, s (``bdf2``); 0 without a history."""
+    wear_rate: Array = field(default_factory=lambda: np.zeros(0))
+    """(nt, np) linear wear rate du_w/dt at the end of the last step, m/s (``bdf2``: the
+    trapezoidal wear); empty without a history."""
+
+    @property
+    def has_history(self) -> bool:
+        """Whether the next step can be a BDF2 step (two earlier levels are known)."""
+        return self.last_dt > 0.0 and self.rho_h_before.size > 0
+
+    def without_history(self) -> SolverState:
+        """The same state with its time history dropped (the next step is backward
+        Euler)."""
+        zero = np.zeros(0)
+        return replace(
+            self,
+            rho_h_before=zero,
+            eccentricity_before=zero.copy(),
+            last_dt=0.0,
+            wear_rate=zero.copy(),
+        )
 
     def to_arrays(self) -> dict[str, Array]:
         """Plain arrays, for checkpoints (``np.savez``) and messages."""
@@ -78,6 +112,11 @@ class SolverState:
             'last_omega': self.last_omega.copy(),
             'substeps_used': np.array(self.substeps_used),
             'wear_scale': np.array(self.wear_scale),
+            'time_scheme': np.array(self.time_scheme),
+            'rho_h_before': self.rho_h_before.copy(),
+            'eccentricity_before': self.eccentricity_before.copy(),
+            'last_dt': np.array(self.last_dt),
+            'wear_rate': self.wear_rate.copy(),
         }
 
     @classmethod
@@ -87,7 +126,8 @@ class SolverState:
         ``pressure_rate``, ``jacobian``, ``last_load`` and ``last_omega`` may be missing (a
         checkpoint of an earlier version): the first two only speed up the next step (zero
         rate, no factorisation to reuse); without the last two, substeps of the next step
-        hold its own load and omega.
+        hold its own load and omega. A state without ``time_scheme`` is backward Euler's;
+        one without the BDF2 history starts it with a backward-Euler step.
         """
         try:
             pressure = np.array(arrays['pressure'], dtype=float)
@@ -107,6 +147,13 @@ class SolverState:
                 last_omega=_inputs(arrays, 'last_omega'),
                 substeps_used=int(np.asarray(arrays.get('substeps_used', 0))),
                 wear_scale=float(np.asarray(arrays.get('wear_scale', 0.0))),
+                time_scheme=str(np.asarray(arrays.get('time_scheme', 'euler'))),
+                rho_h_before=np.array(arrays.get('rho_h_before', ()), dtype=float),
+                eccentricity_before=np.array(
+                    arrays.get('eccentricity_before', ()), dtype=float
+                ).ravel(),
+                last_dt=float(np.asarray(arrays.get('last_dt', 0.0))),
+                wear_rate=np.array(arrays.get('wear_rate', ()), dtype=float),
             )
         except KeyError as exc:
             msg = f'solver state is missing the array {exc.args[0]!r}'
@@ -220,7 +267,17 @@ class Solver:
         h = np.maximum(geometric_gap(P, g, n) + P.k_d * p, P.boundary_layer)
         rho_h = density(P, p)[0] * h
         zero = np.zeros(g.shape)
-        return SolverState(0, n, np.zeros(3), p, zero, rho_h, zero.copy(), np.zeros(0))
+        return SolverState(
+            0,
+            n,
+            np.zeros(3),
+            p,
+            zero,
+            rho_h,
+            zero.copy(),
+            np.zeros(0),
+            time_scheme=P.time_scheme,
+        )
 
     @property
     def state(self) -> SolverState:
@@ -230,11 +287,21 @@ class Solver:
     def restore(self, state: SolverState) -> None:
         """Continue from ``state`` (e.g. a checkpoint)."""
         shape = self.grid.shape
+        if state.time_scheme != self.parameters.time_scheme:
+            msg = (
+                f'the state was made with time_scheme {state.time_scheme!r}, this solver '
+                f'steps with {self.parameters.time_scheme!r}'
+            )
+            raise ParameterError(msg)
         for name in ('pressure', 'pressure_rate', 'rho_h', 'wear_depth'):
             if getattr(state, name).shape != shape:
                 msg = f'state.{name} has shape {getattr(state, name).shape}, grid is {shape}'
                 raise ParameterError(msg)
         nnz = self.grid.rows.size
+        for name in ('rho_h_before', 'wear_rate'):
+            if getattr(state, name).size and getattr(state, name).shape != shape:
+                msg = f'state.{name} has shape {getattr(state, name).shape}, grid is {shape}'
+                raise ParameterError(msg)
         if state.jacobian.size not in (0, nnz):
             msg = f'state.jacobian has {state.jacobian.size} values, the grid pattern {nnz}'
             raise ParameterError(msg)
@@ -296,6 +363,9 @@ class Solver:
         w0 = s0.last_omega if (s0.last_omega.size and not after_gap) else w
         N0 = s0.last_load if (N is not None and s0.last_load.size and not after_gap) else N
         inputs = (w0, w, N0, N, s0.eccentricity, n)
+        # after a dropout the levels before it are not this sample's history
+        start = s0.without_history() if after_gap else s0
+        self._state = start
         try:
             if P.substep_tol > 0.0:
                 return self._adaptive(inputs, float(dt))
@@ -307,7 +377,7 @@ class Solver:
         # the retry ladder: the same interval in more, shorter steps (each from the state
         # before the sample; the coupled algorithm has already tried its nested fallback)
         for retry, factor in enumerate(RETRY_FACTORS, start=1):
-            self._state, self._factor = s0, factor0
+            self._state, self._factor = start, factor0
             try:
                 r = self._interval(factor * P.substeps, inputs, float(dt))
             except ConvergenceError as exc:
@@ -386,12 +456,21 @@ class Solver:
     def _advance(
         self, w: Array, dt: float, N_ref: Array | None, n_target: Array | None
     ) -> StepResult:
-        """One backward-Euler step of ``dt`` s to the load ``N_ref`` (inverse problem) or
-        the eccentricity ``n_target`` (forward), with the angular velocity ``w``."""
+        """One time step of ``dt`` s to the load ``N_ref`` (inverse problem) or the
+        eccentricity ``n_target`` (forward), with the angular velocity ``w``: backward
+        Euler, or BDF2 (``Parameters.time_scheme``) where the state has a history."""
         P, g, s = self.parameters, self.grid, self._state
         if P.start == 'dry' and s.steps == 0 and N_ref is not None:
             s = self.initial_state(N_ref)
-        prob = StepProblem(P, g, s.wear_depth, s.rho_h, s.eccentricity, w, dt)
+        bdf2 = P.time_scheme == 'bdf2' and s.has_history and dt <= BDF2_MAX_RATIO * s.last_dt
+        if bdf2:
+            # d/dt y = a0 (y - y_old) / dt: the BDF2 derivative in backward-Euler form
+            a0, rho_h_old, n_old = bdf2_levels(
+                dt / s.last_dt, (s.rho_h, s.rho_h_before), (s.eccentricity, s.eccentricity_before)
+            )
+            prob = StepProblem(P, g, s.wear_depth, rho_h_old, n_old, w, dt / a0)
+        else:
+            prob = StepProblem(P, g, s.wear_depth, s.rho_h, s.eccentricity, w, dt)
         if N_ref is not None:
             # trial eccentricity n^(0) of eq. (43): extrapolated from the last step's rate.
             # Starting at n^(0) = n^(k-1) would sit on the cusp that the Cross law puts into
@@ -408,7 +487,11 @@ class Solver:
             assert n_target is not None
             sol = solve_pressure(prob, n_target, s.pressure, History())
         st = sol.state
-        u_w = s.wear_depth + wear_rate(P, st.h, st.p_t, st.v_sl) * dt
+        rate = wear_rate(P, st.h, st.p_t, st.v_sl)
+        if bdf2:  # the trapezoidal rule of (14) over the step
+            u_w = s.wear_depth + 0.5 * (s.wear_rate + rate) * dt
+        else:
+            u_w = s.wear_depth + rate * dt
         R = P.cup_radius
         V_before = volume(g, R, s.wear_depth)
         V = volume(g, R, u_w)
@@ -425,7 +508,16 @@ class Solver:
             jacobian=jacobian,
             last_load=np.zeros(0) if N_ref is None else N_ref.copy(),
             last_omega=w.copy(),
+            time_scheme=P.time_scheme,
         )
+        if P.time_scheme == 'bdf2':
+            self._state = replace(
+                self._state,
+                rho_h_before=s.rho_h,
+                eccentricity_before=s.eccentricity.copy(),
+                last_dt=dt,
+                wear_rate=rate,
+            )
         h = sol.history
         return StepResult(
             eccentricity=sol.n.copy(),
@@ -444,6 +536,25 @@ class Solver:
             pressure_residuals=tuple(h.pressure),
             load_residuals=tuple(h.load),
         )
+
+
+def bdf2_levels(
+    ratio: float, rho_h: tuple[Array, Array], n: tuple[Array, Array]
+) -> tuple[float, Array, Array]:
+    """The variable-step BDF2 derivative in backward-Euler form.
+
+    With ``ratio`` = dt / dt_last and levels y_k (the last step) and y_{k-1} (the one
+    before), BDF2 is ``dy/dt = [(1+2w)/(1+w) y - (1+w) y_k + w^2/(1+w) y_{k-1}] / dt``,
+    which is ``a0 (y - y_old) / dt`` with ``a0 = (1+2w)/(1+w)`` and
+    ``y_old = [(1+w) y_k - w^2/(1+w) y_{k-1}] / a0``. A backward-Euler step of length
+    ``dt / a0`` from ``y_old`` therefore takes the BDF2 step.
+
+    Returns ``a0`` and ``y_old`` of the pairs ``rho_h`` and ``n``, each ``(y_k, y_{k-1})``.
+    """
+    w = ratio
+    a0 = (1.0 + 2.0 * w) / (1.0 + w)
+    c1, c2 = (1.0 + w) / a0, w * w / ((1.0 + w) * a0)
+    return a0, c1 * rho_h[0] - c2 * rho_h[1], c1 * n[0] - c2 * n[1]
 
 
 def grid_for(P: Parameters) -> Grid:

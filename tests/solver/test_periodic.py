@@ -1,0 +1,95 @@
+"""The periodic state of walking, solved as a fixed point of the gait cycle."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from solver import ParameterError, Parameters, Solver
+from solver.gait import cup_frame_inputs
+from solver.periodic import Gait, Iteration, periodic, play_cycle, settled
+
+TIGHT: dict[str, Any] = {'tol_N': 1e-4, 'tol_p': 1e-6}
+"""At Table 1's tolerances the cycle map keeps a noise of its own (docs/accuracy.md)."""
+
+
+def _gait(P: Parameters) -> Gait:
+    N, W, dt = cup_frame_inputs(P)
+    return Gait(N, W, dt, np.zeros(3))
+
+
+def _wear(s: Solver, gait: Gait) -> float:
+    return sum(r.wear_volume_increment for r in play_cycle(s, gait))
+
+
+def test_the_mixing_finds_the_periodic_wear_of_marching_in_fewer_cycles() -> None:
+    # 21 x 21: the pocket of fluid in the loaded zone relaxes over about 20 cycles of
+    # marching (and the wear's feedback into the gap drifts it on by 1e-5 per cycle)
+    P = Parameters(n_theta=21, n_phi=21, substeps=2, **TIGHT)
+    gait = _gait(P)
+    found = periodic(P, gait, tol=1e-4, max_cycles=30)
+    assert found.converged
+    s = Solver(P)
+    marched = [_wear(s, gait) for _ in range(20)]
+    assert found.cycle_wear == pytest.approx(marched[-1], rel=1e-3)
+    assert found.played <= 12 < len(marched)
+    # the state it returns is periodic: one more cycle from it wears the same
+    s.restore(found.state)
+    assert _wear(s, gait) == pytest.approx(found.cycle_wear, rel=1e-3)
+    # and the first cycle is the one from rest
+    assert found.wear[0] == marched[0] > 2 * found.cycle_wear
+
+
+def test_without_mixing_it_is_marching() -> None:
+    P = Parameters(n_theta=13, n_phi=13, substeps=2)
+    gait = _gait(P)
+    found = periodic(P, gait, tol=1e-9, max_cycles=4, depth=0)
+    s = Solver(P)
+    assert list(found.wear) == [_wear(s, gait) for _ in range(4)]
+    assert not found.converged and found.played == 4 and not any(found.accelerated)
+
+
+@pytest.mark.parametrize('scheme', ['euler', 'bdf2'])
+def test_a_saved_iteration_resumes_bit_identically(scheme: str, tmp_path: Path) -> None:
+    P = Parameters(n_theta=13, n_phi=13, substeps=2, time_scheme=scheme)
+    gait = _gait(P)
+    whole = periodic(P, gait, tol=1e-9, max_cycles=6)
+    saved: dict[int, Path] = {}
+
+    def save(it: Iteration, _: object) -> None:
+        f = tmp_path / f'it{it.played}.npz'
+        np.savez(f, **it.to_arrays())  # type: ignore[arg-type]
+        saved[it.played] = f
+
+    periodic(P, gait, tol=1e-9, max_cycles=4, after_cycle=save)
+    with np.load(saved[4]) as z:
+        it = Iteration.from_arrays({k: z[k] for k in z.files})
+    resumed = periodic(P, gait, tol=1e-9, max_cycles=6, resume=it)
+    assert resumed.wear == whole.wear
+    assert resumed.residuals == whole.residuals
+    assert np.array_equal(resumed.state.rho_h, whole.state.rho_h)
+    assert resumed.state.time_scheme == scheme
+
+
+def test_settled_asks_the_whole_window() -> None:
+    assert settled([5.0, 1.0, 1.0005, 0.9995], 3, 1e-3)
+    assert not settled([5.0, 1.0, 1.0005, 0.99], 3, 1e-3)
+    assert not settled([5.0, 1.0, 1.0], 3, 1e-3)  # the first cycle is not in a window
+
+
+@pytest.mark.parametrize(
+    ('changes', 'match'),
+    [
+        ({'max_cycles': 0}, 'max_cycles = 0'),
+        ({'depth': -1}, 'depth = -1'),
+        ({'window': 1}, 'window = 1'),
+        ({'tol': 0.0}, 'tol = 0.0'),
+    ],
+)
+def test_bad_settings_are_refused_by_name(changes: dict[str, float], match: str) -> None:
+    P = Parameters(n_theta=13, n_phi=13)
+    with pytest.raises(ParameterError, match=match):
+        periodic(P, _gait(P), **changes)  # type: ignore[arg-type]
