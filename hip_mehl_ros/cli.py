@@ -4,8 +4,11 @@ bag info|echo|export|repair, bridge."""
 from __future__ import annotations
 
 import argparse
+import difflib
 import json
+import shutil
 import sys
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -64,16 +67,25 @@ def parse_grid(text: str) -> dict[str, Any]:
     return out
 
 
-def _params(values: list[str]) -> dict[str, Any]:
+def _params(values: list[str], solver_only: bool = False) -> dict[str, Any]:
     """``name=value`` pairs; values parsed as JSON where they can be (numbers, true), in the
-    type the node declares for each name."""
-    from hip_mehl_ros.node import as_declared
+    type the node declares for each name. A name the node (or, with ``solver_only``, the
+    solver) does not know is refused with the closest known names."""
+    from hip_mehl_ros.node import DECLARED, as_declared
+    from solver import Parameters
 
+    known = sorted(Parameters().to_dict() if solver_only else DECLARED)
     out: dict[str, Any] = {}
     for item in values:
         name, sep, raw = item.partition('=')
         if not sep:
             msg = f'--param expects name=value, got {item!r}'
+            raise HipMehlError(msg)
+        if name not in known:
+            close = difflib.get_close_matches(name, known, n=3, cutoff=0.6)
+            hint = f'; did you mean {" or ".join(close)}?' if close else ''
+            what = 'solver' if solver_only else 'node or solver'
+            msg = f'--param {name}: not a {what} parameter{hint}'
             raise HipMehlError(msg)
         try:
             out[name] = json.loads(raw)
@@ -81,6 +93,15 @@ def _params(values: list[str]) -> dict[str, Any]:
             out[name] = raw
         out[name] = as_declared(name, out[name])
     return out
+
+
+START_STATE: dict[str, Any] = {
+    'type': Path,
+    'default': None,
+    'metavar': 'FILE',
+    'help': 'start from a state saved by hip-mehl periodic --save-state (the walking state) '
+    'instead of from rest; the solver parameters must be the ones it was saved with',
+}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -134,6 +155,7 @@ def build_parser() -> argparse.ArgumentParser:
         help='continue a stopped or killed replay from its checkpoint (--param checkpoint=...), '
         'skipping the samples it solved',
     )
+    rp.add_argument('--start-state', **START_STATE)
 
     nd = sub.add_parser('node', help='run the node alone, for live data')
     nd.add_argument('--grid', type=parse_grid, default=None, help=GRID_HELP)
@@ -147,6 +169,7 @@ def build_parser() -> argparse.ArgumentParser:
         help='continue from this file if it exists; write it every checkpoint_every steps and on '
         'stop',
     )
+    nd.add_argument('--start-state', **START_STATE)
 
     rep = sub.add_parser('report', help='figures and an HTML page of a results bag or a sweep')
     rep.add_argument('results', type=Path)
@@ -190,6 +213,33 @@ def build_parser() -> argparse.ArgumentParser:
         help='the PNG (default results/wear-rate/<bag>-run-in.png)',
     )
     wr.add_argument('--quiet', action='store_true', help='no progress lines')
+
+    pe = sub.add_parser(
+        'periodic', help='the periodic state of continuous walking of a gait bag, solved for'
+    )
+    pe.add_argument('bag', type=Path, help='an input bag; its first gait cycle is used')
+    pe.add_argument(
+        '--grid', type=parse_grid, default=None, help=GRID_HELP + "; default the node's"
+    )
+    pe.add_argument(
+        '--param', action='append', default=[], metavar='NAME=VALUE', help='any solver parameter'
+    )
+    pe.add_argument('--max-cycles', type=int, default=40, help='most cycles played (default 40)')
+    pe.add_argument(
+        '--tol',
+        type=float,
+        default=2e-3,
+        help='the wear of the last 3 cycles within this of their mean (default 2e-3)',
+    )
+    pe.add_argument('--json', action='store_true', help='machine-readable result on stdout')
+    pe.add_argument(
+        '--save-state',
+        type=Path,
+        default=None,
+        metavar='FILE',
+        help='write the periodic state for hip-mehl node/replay --start-state',
+    )
+    pe.add_argument('--quiet', action='store_true', help='no progress lines')
 
     sw = sub.add_parser('sweep', help='a design or patient sweep of solver cases on Dask')
     sw.add_argument('spec', type=Path, help='the sweep spec (TOML), e.g. sweeps/clearance.toml')
@@ -271,6 +321,9 @@ def _run(args: argparse.Namespace) -> int:
             overrides['algorithm'] = args.algorithm
         if args.foxglove is not None:
             overrides['foxglove_port'] = args.foxglove
+        if args.start_state is not None and args.resume is not None:
+            msg = '--start-state and --resume: give one (a resume continues its own state)'
+            raise HipMehlError(msg)
         interruptible()
         summary = replay(
             args.bag,
@@ -278,6 +331,7 @@ def _run(args: argparse.Namespace) -> int:
             overrides=overrides,
             progress=None if args.quiet else sys.stderr,
             resume=args.resume,
+            start_state=args.start_state,
         )
         print(summary.text())
         return 0
@@ -292,6 +346,8 @@ def _run(args: argparse.Namespace) -> int:
         return 0
     if args.command == 'wear-rate':
         return _wear_rate(args)
+    if args.command == 'periodic':
+        return _periodic(args)
     if args.command == 'sweep':
         from hip_mehl_ros.sweep import load_spec, run_sweep
 
@@ -349,11 +405,7 @@ def _wear_rate(args: argparse.Namespace) -> int:
     from solver.activity import load_profile
     from solver.gait.cycle import BODY_WEIGHT_SUBJECT01
 
-    extra = _params(args.param)
-    unknown = sorted(set(extra) - set(Parameters().to_dict()))
-    if unknown:
-        msg = f'--param {unknown[0]}: not a solver parameter'
-        raise HipMehlError(msg)
+    extra = _params(args.param, solver_only=True)
     setting = {**DEFAULT_SETTING, **extra, **(args.grid or {})}
     if args.substeps is not None:
         setting['substeps'] = args.substeps
@@ -378,6 +430,42 @@ def _wear_rate(args: argparse.Namespace) -> int:
     else:
         print(result.text())
         print(f'figure:             {out}')
+    return 0
+
+
+def _periodic(args: argparse.Namespace) -> int:
+    from hip_mehl_ros.node import DEFAULT_SETTING
+    from hip_mehl_ros.periodic import find_periodic, save_state
+    from solver import Parameters
+
+    setting = {**DEFAULT_SETTING, **_params(args.param, solver_only=True), **(args.grid or {})}
+    P = Parameters(**setting)
+    interruptible()
+    report = find_periodic(
+        args.bag,
+        P,
+        tol=args.tol,
+        max_cycles=args.max_cycles,
+        progress=None if args.quiet else sys.stderr,
+    )
+    if args.save_state is not None:
+        save_state(args.save_state, report)
+    if args.json:
+        out = report.to_json()
+        if args.save_state is not None:
+            out['state_file'] = str(args.save_state)
+        print(json.dumps(out, indent=1))
+    else:
+        print(report.text())
+        if args.save_state is not None:
+            print(f'state:              {args.save_state}')
+    if not report.found.converged:
+        print(
+            f'hip-mehl periodic: did not settle within --max-cycles {args.max_cycles} '
+            f'(last residual {report.found.residual:.3g})',
+            file=sys.stderr,
+        )
+        return 1
     return 0
 
 
@@ -427,16 +515,24 @@ def _node(args: argparse.Namespace) -> int:
     from hip_mehl_ros.recorder_process import RecorderProcess
     from hip_mehl_ros.session import live_executor
 
+    # the live node: the solver in a process of its own unless asked otherwise
+    params = {'solver_process': True, **_params(args.param)}
+    if args.grid:
+        params.update(args.grid)
+    if args.checkpoint is not None:
+        params['checkpoint'] = str(args.checkpoint)
+    if args.foxglove is not None:
+        params['foxglove_port'] = args.foxglove
+    if args.start_state is not None and not args.start_state.is_file():
+        msg = f'--start-state {args.start_state}: no such file'
+        raise HipMehlError(msg)
     interruptible()
-    with ros_session() as (context, nodes):
-        # the live node: the solver in a process of its own unless asked otherwise
-        params = {'solver_process': True, **_params(args.param)}
-        if args.grid:
-            params.update(args.grid)
-        if args.checkpoint is not None:
-            params['checkpoint'] = str(args.checkpoint)
-        if args.foxglove is not None:
-            params['foxglove_port'] = args.foxglove
+    with tempfile.TemporaryDirectory() as scratch, ros_session() as (context, nodes):
+        if args.start_state is not None:
+            if args.checkpoint is None:  # a copy: the node writes its checkpoint on stop
+                params['checkpoint'] = shutil.copy(args.start_state, scratch)
+            elif not args.checkpoint.exists():  # a checkpoint of its own wins once written
+                shutil.copy(args.start_state, args.checkpoint)
         overrides = [Parameter(k, value=v) for k, v in params.items()]
         node = MehlNode(
             context=context, parameter_overrides=overrides, hold=args.record is not None

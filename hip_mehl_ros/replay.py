@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import shutil
 import sys
@@ -105,6 +106,7 @@ def replay(
     progress: TextIO | None = sys.stderr,
     window: int = 4,
     resume: str | Path | None = None,
+    start_state: str | Path | None = None,
 ) -> ReplaySummary:
     """Replay ``bag`` through a fresh node; returns the summary.
 
@@ -114,7 +116,10 @@ def replay(
 
     ``resume`` is a node checkpoint (``--param checkpoint=...`` of a run that was stopped or
     killed): the node continues from it, the samples it had solved are skipped, and the
-    checkpoint goes on being written.
+    checkpoint goes on being written. ``start_state`` is a state saved by ``hip-mehl
+    periodic --save-state``: the node starts from it (the walking state) instead of from
+    rest, and every sample of the bag is played; the results bag keeps it, so that its
+    replay starts from it too.
     """
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
@@ -146,6 +151,11 @@ def replay(
             msg = f'--resume {resume}: no such checkpoint'
             raise HipMehlError(msg)
         params['checkpoint'] = str(resume)
+    elif start_state is not None:
+        if not Path(start_state).is_file():
+            msg = f'--start-state {start_state}: no such file'
+            raise HipMehlError(msg)
+        params['checkpoint'] = shutil.copy(start_state, scratch.name)
     elif (bag / INITIAL_STATE).exists() and 'checkpoint' not in params:
         # the recording started from a checkpoint: so does its replay (a copy: the node
         # writes its checkpoint when it stops)
@@ -206,6 +216,8 @@ def replay(
         )
         wall = time.perf_counter() - start
         summary = _summary(out, player.answers, node, samples, wall, wear_before)
+        if start_state is not None:
+            summary = dataclasses.replace(summary, start=f'the saved state {start_state}')
         fields = {k: (str(v) if isinstance(v, Path) else v) for k, v in summary.__dict__.items()}
         recorder.set_custom_data('hip_mehl.summary', json.dumps(fields))
         return summary

@@ -1,8 +1,9 @@
-"""``hip-mehl sweep SPEC.toml``: design and patient sweeps on Dask (#16).
+"""``hip-mehl sweep SPEC.toml``: design and patient sweeps on Dask.
 
 A spec names the input bags, fixed solver parameters, a full grid and/or a Latin hypercube
 over any :class:`solver.Parameters` fields, the cycles per case (a number, or
-``"periodic"``: until the wear per cycle changes by less than ``periodic_tol``) and the
+``"periodic"``: the periodic state solved for by :func:`solver.periodic.periodic`, the wear
+of its last 3 cycles within ``periodic_tol`` of their mean, at most ``max_cycles``) and the
 output directory (relative paths are relative to the spec file)::
 
     name = "clearance"
@@ -50,7 +51,7 @@ import numpy as np
 from hip_mehl_ros.errors import HipMehlError
 from hip_mehl_ros.files import write_atomically, write_text_atomically
 
-SOLVER_VERSION = 'hip-mehl 0.1.0 sweep 1'
+SOLVER_VERSION = 'hip-mehl 0.1.0 sweep 2'
 """Part of every case key: change it when the solver's results change."""
 SPEC_KEYS = {
     'name',
@@ -177,8 +178,8 @@ def load_spec(path: str | Path) -> Spec:
     if not (cycles == 'periodic' or (isinstance(cycles, int) and cycles >= 1)):
         _fail(path, f'cycles = {cycles!r}: a number >= 1 or "periodic"')
     run_in = _run_in_spec(path, data.get('run_in'))
-    tol = float(data.get('periodic_tol', 0.02))
-    most = int(data.get('max_cycles', 20))
+    tol = float(data.get('periodic_tol', 2e-3))
+    most = int(data.get('max_cycles', 30))
     if not points or (len(points) == 1 and not points[0] and not base and not grid):
         _fail(path, 'the sweep is empty: give [grid] values or an [lhs]')
     cases = []
@@ -261,26 +262,42 @@ def run_case(case: Case) -> dict[str, Any]:
     start = time.perf_counter()
     P = Parameters(**case.parameters)
     gait = gait_of_bag(Path(case.bag), P, BODY_WEIGHT_SUBJECT01)
-    s = Solver(P)
     wear: list[float] = []
     p_max, h_min, full, steps, failures = 0.0, math.inf, 0, 0, 0
-    most = case.cycles if isinstance(case.cycles, int) else case.max_cycles
-    for _ in range(most):
-        dV = 0.0
-        for k in range(len(gait.load)):
-            try:
-                r = s.step(load=gait.load[k], omega=gait.omega[k], dt=gait.dt)
-            except ConvergenceError:
-                failures += 1
-                continue
+
+    def count(results: list[Any]) -> None:
+        nonlocal p_max, h_min, full, steps
+        for r in results:
             steps += 1
-            dV += r.wear_volume_increment
             p_max, h_min = max(p_max, r.p_max), min(h_min, r.h_min)
             full += bool(r.full_film)
-        wear.append(dV)
-        if case.cycles == 'periodic' and len(wear) >= 3:
-            if abs(wear[-1] - wear[-2]) <= case.periodic_tol * abs(wear[-1]):
-                break
+
+    if case.cycles == 'periodic':
+        from solver.periodic import periodic
+
+        found = periodic(
+            P,
+            gait,
+            tol=case.periodic_tol,
+            max_cycles=case.max_cycles,
+            after_cycle=lambda _, results: count(results),
+        )
+        wear = list(found.wear)
+        rate = annual_wear_rate(found.cycle_wear)
+    else:
+        s = Solver(P)
+        for _ in range(int(case.cycles)):
+            dV = 0.0
+            for k in range(len(gait.load)):
+                try:
+                    r = s.step(load=gait.load[k], omega=gait.omega[k], dt=gait.dt)
+                except ConvergenceError:
+                    failures += 1
+                    continue
+                count([r])
+                dV += r.wear_volume_increment
+            wear.append(dV)
+        rate = annual_wear_rate(wear[-1])
     return _row(
         case,
         'ok',
@@ -289,7 +306,7 @@ def run_case(case: Case) -> dict[str, Any]:
             **(_run_in(P, gait, case.run_in) if case.run_in is not None else {}),
             'cycles': len(wear),
             'wear_per_cycle': wear,
-            'annual_rate': annual_wear_rate(wear[-1]),
+            'annual_rate': rate,
             'first_cycle_rate': annual_wear_rate(wear[0]),
             'p_max': p_max,
             'h_min': h_min,

@@ -61,6 +61,12 @@ def gait_of_bag(path: Path, P: Parameters, body_weight: float) -> Gait:
     t = np.array([s.stamp_ns for s in samples], dtype=float) / 1e9
     dt = float(np.median(np.diff(t)))
     period = bags.custom_data(path).get('hip_mehl.period_s')
+    if period is not None and t[-1] - t[0] + dt < float(period) - dt / 2:
+        msg = (
+            f'{path}: no full gait cycle: {len(t)} samples cover {t[-1] - t[0] + dt:.3f} s, '
+            f'the cycle is {float(period):.3f} s'
+        )
+        raise HipMehlError(msg)
     k = len(t) if period is None else int(np.sum(t - t[0] < float(period) - dt / 2))
     if k < 4 or not np.allclose(np.diff(t[:k]), dt, rtol=1e-3):
         msg = f'{path}: the samples of its first cycle are not evenly spaced ({dt * 1e3:.3f} ms)'
