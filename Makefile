@@ -1,4 +1,4 @@
-# hip-mehl: two commands do everything on a fresh machine (Debian, Python 3.10-3.13, cmake, g++).
+# hip-mehl: two commands do everything on a fresh machine (Debian, Python 3.11-3.13, cmake, g++).
 #   make demo   set up what is missing, then replay the default bag through the node (default grid)
 #   make test   set up what is missing, then run the tests
 # Setup is idempotent: stamps inside .venv record what was done (remove .venv to start over).

@@ -3,9 +3,11 @@ records, and a coarse level regenerated from nothing and by resuming."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -53,6 +55,41 @@ def test_the_committed_reference_loads_and_is_consistent() -> None:
     assert first['wear'] == wear['value']
 
 
+RECORD_RTOL = 1e-6
+"""A regenerated record against the committed one. The solver stops at its tolerances
+(tol_p 1e-5 on p_t, tol_N 1e-2 on the load), so a last-bit difference of the inputs on
+another CPU can move where Newton stops (8.7e-8 relative in a cycle's wear was seen on an
+AMD EPYC); 1e-6 is far below any change of the model or of the scheme. On one machine a
+resumed level is bit-identical to an uninterrupted one (asserted exactly)."""
+
+
+def same_record(a: reference.Record, b: reference.Record, rtol: float = RECORD_RTOL) -> bool:
+    """Whether the cycle wear and the first cycle's n and p_max agree within ``rtol``."""
+    k = min(len(a.cycle_wear), len(b.cycle_wear))
+    pairs = [
+        (a.cycle_wear[:k], b.cycle_wear[:k]),
+        (a.first['n'], b.first['n']),
+        (a.first['p_max'], b.first['p_max']),
+    ]
+    return k > 0 and all(
+        np.allclose(np.asarray(x), np.asarray(y), rtol=rtol, atol=0) for x, y in pairs
+    )
+
+
+def test_the_record_comparison_takes_the_last_bit_and_not_a_change() -> None:
+    committed = reference.load_record('subject01', Level(21, 2))
+    assert committed is not None
+
+    def nudged(change: Any) -> reference.Record:
+        return dataclasses.replace(
+            committed,
+            first={**committed.first, 'p_max': change(np.array(committed.first['p_max']))},
+        )
+
+    assert same_record(nudged(lambda p: np.nextafter(p, np.inf)), committed)
+    assert not same_record(nudged(lambda p: p * (1 + 1e-4)), committed)
+
+
 def test_a_coarse_level_regenerates_from_nothing_and_by_resuming(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -63,7 +100,33 @@ def test_a_coarse_level_regenerates_from_nothing_and_by_resuming(
     log = (tmp_path / 'log.txt').open('w')
     run_level('subject01', Level(21, 2), max_cycles=1, tol=0.01, log=log)
     again = run_level('subject01', Level(21, 2), max_cycles=2, tol=0.01, log=log)  # resumes
-    assert again.cycle_wear == pytest.approx(committed.cycle_wear[:2], rel=1e-9)
-    assert np.allclose(again.first['n'], committed.first['n'], rtol=1e-9, atol=0)
-    assert np.allclose(again.first['p_max'], committed.first['p_max'], rtol=1e-9, atol=0)
+    assert same_record(again, committed)
     assert (tmp_path / 'states' / 'subject01-21x2.npz').is_file()
+    # on this machine the resumed level is the uninterrupted one, to the bit
+    monkeypatch.setattr(reference, 'RECORDS', tmp_path / 'whole')
+    monkeypatch.setattr(reference, 'CHECKPOINTS', tmp_path / 'whole-states')
+    whole = run_level('subject01', Level(21, 2), max_cycles=2, tol=0.01, log=log)
+    assert whole.cycle_wear == again.cycle_wear
+    assert whole.latest == again.latest
+
+
+def test_a_bdf2_level_solves_for_its_periodic_state_and_resumes_to_the_bit(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(reference, 'RECORDS', tmp_path / 'records')
+    monkeypatch.setattr(reference, 'CHECKPOINTS', tmp_path / 'states')
+    log = (tmp_path / 'log.txt').open('w')
+    level = Level.parse('13b2')
+    assert level == Level(13, 2, 'bdf2') and level.name == '13b2'
+    run_level('subject01', level, max_cycles=3, tol=1e-3, log=log)
+    resumed = run_level('subject01', level, max_cycles=8, tol=1e-3, log=log)
+    monkeypatch.setattr(reference, 'CHECKPOINTS', tmp_path / 'whole')
+    monkeypatch.setattr(reference, 'RECORDS', tmp_path / 'whole-records')
+    whole = run_level('subject01', level, max_cycles=8, tol=1e-3, log=log)
+    assert resumed.done and whole.done
+    assert resumed.cycle_wear == whole.cycle_wear
+    data = json.loads((tmp_path / 'records' / 'subject01-13b2.json').read_text())
+    assert data['time_scheme'] == 'bdf2' and data['parameters']['tol_N'] == reference.TIGHT['tol_N']
+    assert data['periodic_mm3_per_year'] == pytest.approx(
+        np.mean(data['cycle_wear_mm3_per_year'][-3:])
+    )

@@ -10,6 +10,7 @@ import pytest
 
 from hip_mehl_ros import bags
 from hip_mehl_ros.cli import main
+from hip_mehl_ros.convert import Sample
 from hip_mehl_ros.errors import HipMehlError
 from solver.gait import make_cycle
 
@@ -55,6 +56,41 @@ def test_make_bag_round_trip(tmp_path: Path) -> None:
     assert (out / 'ATTRIBUTION.md').is_file()
 
 
+BAG_RTOL = 1e-12
+"""Regenerated bags against the committed ones: the resampling (splines, filters) of the
+gait data runs in floating point, and another CPU or BLAS may round its last bits
+otherwise (6.5e-16 relative was seen on an AMD EPYC); 1e-12 is far below any change of the
+data or of how it is made. The stamps are integers and must be equal."""
+
+
+def same_samples(a: list[Sample], b: list[Sample], rtol: float = BAG_RTOL) -> bool:
+    """Whether two bags' samples are the same: equal stamps, forces and angular velocities
+    within ``rtol`` of the largest magnitude of each."""
+    if [s.stamp_ns for s in a] != [s.stamp_ns for s in b]:
+        return False
+    for name in ('force', 'omega'):
+        x = np.array([getattr(s, name) for s in a])
+        y = np.array([getattr(s, name) for s in b])
+        if x.shape != y.shape or np.max(np.abs(x - y)) > rtol * np.max(np.abs(y)):
+            return False
+    return True
+
+
+def test_the_bag_comparison_takes_the_last_bit_and_not_a_change() -> None:
+    samples = bags.read_samples(ROOT / 'bags' / 'subject01-1cycle')
+
+    def nudged(factor: float | None) -> list[Sample]:
+        out = []
+        for s in samples:
+            f = np.asarray(s.force, dtype=float)
+            f = np.nextafter(f, np.inf) if factor is None else f * (1 + factor)
+            out.append(s._replace(force=f))
+        return out
+
+    assert same_samples(nudged(None), samples)
+    assert not same_samples(nudged(1e-6), samples)
+
+
 @pytest.mark.parametrize(
     ('name', 'args'),
     [
@@ -68,10 +104,7 @@ def test_default_bags_regenerate(tmp_path: Path, name: str, args: list[str]) -> 
     out = tmp_path / name
     assert main(['make-bag', *args, '--out', str(out)]) == 0
     committed = ROOT / 'bags' / name
-    a, b = bags.read_samples(out), bags.read_samples(committed)
-    assert [s.stamp_ns for s in a] == [s.stamp_ns for s in b]
-    assert np.array_equal([s.force for s in a], [s.force for s in b])
-    assert np.array_equal([s.omega for s in a], [s.omega for s in b])
+    assert same_samples(bags.read_samples(out), bags.read_samples(committed))
     assert bags.custom_data(out) == bags.custom_data(committed)
     assert 'CC BY 3.0' in (committed / 'ATTRIBUTION.md').read_text() or name.startswith('iso')
 
