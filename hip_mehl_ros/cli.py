@@ -4,7 +4,6 @@ bag info|echo|export|repair, bridge."""
 from __future__ import annotations
 
 import argparse
-import difflib
 import json
 import shutil
 import sys
@@ -71,7 +70,7 @@ def _params(values: list[str], solver_only: bool = False) -> dict[str, Any]:
     """``name=value`` pairs; values parsed as JSON where they can be (numbers, true), in the
     type the node declares for each name. A name the node (or, with ``solver_only``, the
     solver) does not know is refused with the closest known names."""
-    from hip_mehl_ros.node import DECLARED, as_declared
+    from hip_mehl_ros.node import DECLARED, as_declared, unknown_parameter
     from solver import Parameters
 
     known = sorted(Parameters().to_dict() if solver_only else DECLARED)
@@ -82,10 +81,10 @@ def _params(values: list[str], solver_only: bool = False) -> dict[str, Any]:
             msg = f'--param expects name=value, got {item!r}'
             raise HipMehlError(msg)
         if name not in known:
-            close = difflib.get_close_matches(name, known, n=3, cutoff=0.6)
-            hint = f'; did you mean {" or ".join(close)}?' if close else ''
-            what = 'solver' if solver_only else 'node or solver'
-            msg = f'--param {name}: not a {what} parameter{hint}'
+            reason = unknown_parameter(name, known)
+            if solver_only:
+                reason = reason.replace('not a node or solver', 'not a solver')
+            msg = f'--param {reason}'
             raise HipMehlError(msg)
         try:
             out[name] = json.loads(raw)

@@ -18,6 +18,7 @@ sample is answered at once with an error (it is still in a recording's inputs).
 
 from __future__ import annotations
 
+import difflib
 import json
 import math
 import threading
@@ -145,6 +146,15 @@ DECLARED: dict[str, Any] = {**Parameters().to_dict(), **DEFAULT_SETTING, **NODE_
 """Every parameter the node declares, with its default (which fixes its type)."""
 
 
+def unknown_parameter(name: str, known: list[str] | None = None) -> str:
+    """The reason a parameter ``name`` is refused: not one the node declares (or of
+    ``known``), with the closest names."""
+    names = sorted(DECLARED) if known is None else known
+    close = difflib.get_close_matches(name, names, n=3, cutoff=0.6)
+    hint = f'; did you mean {" or ".join(close)}?' if close else ''
+    return f'{name}: not a node or solver parameter{hint}'
+
+
 def as_declared(name: str, value: Any) -> Any:
     """``value`` in the type the node declares for ``name``: an integer given for a
     floating-point parameter (``clearance=1``) becomes a float; others pass unchanged."""
@@ -213,6 +223,14 @@ class MehlNode(Node):
         hold: bool = False,
     ) -> None:
         super().__init__(name, context=context, parameter_overrides=parameter_overrides or [])
+        # overrides (and --ros-args -p) of names the node does not declare would be dropped
+        # without a word: a mistyped name would run with the default
+        given = getattr(self, '_parameter_overrides', {}) or {}
+        unknown = sorted(k for k in given if k not in DECLARED and k != 'use_sim_time')
+        if unknown:
+            msg = f'invalid node parameters: {unknown_parameter(unknown[0])}'
+            Node.destroy_node(self)
+            raise HipMehlError(msg)
         for key, value in DECLARED.items():
             self.declare_parameter(key, value, ParameterDescriptor(read_only=key in READ_ONLY))
         own = self._on_set_parameters([self.get_parameter(k) for k in NODE_DEFAULTS])
@@ -498,6 +516,14 @@ class MehlNode(Node):
         values = {k: self.get_parameter(k).value for k in SOLVER_FIELDS}
         values.update({k: v for k, v in changes.items() if k in SOLVER_FIELDS})
         return Parameters(**values)
+
+    def set_parameters_atomically(self, parameter_list: list[Any]) -> SetParametersResult:
+        """As rclpy's, but a name the node does not declare (``ros2 param set`` with a
+        typo) is refused with a reason that names it and the closest declared names."""
+        for p in parameter_list:
+            if not self.has_parameter(p.name):
+                return SetParametersResult(successful=False, reason=unknown_parameter(p.name))
+        return super().set_parameters_atomically(parameter_list)
 
     def _on_set_parameters(self, params: list[Any]) -> SetParametersResult:
         changes = {p.name: p.value for p in params}

@@ -469,3 +469,30 @@ def test_a_held_node_queues_until_released(context, spinner) -> None:
     spinner.until(lambda: len(probe.got['/mehl/state']) == 3)
     assert [convert.stamp_ns(s.header.stamp) for s in probe.got['/mehl/state']] == stamps
     assert all(s.converged for s in probe.got['/mehl/state'])
+
+
+def test_an_unknown_startup_parameter_is_refused_with_the_closest_names(context) -> None:
+    from hip_mehl_ros.errors import HipMehlError
+
+    with pytest.raises(
+        HipMehlError, match=r'substep: not a node or solver .*did you mean substeps'
+    ):
+        MehlNode(context=context, parameter_overrides=[*GRID, Parameter('substep', value=4)])
+
+
+def test_setting_an_undeclared_parameter_over_the_service_is_refused(context, spinner) -> None:
+    import rclpy
+    from rcl_interfaces.srv import SetParameters
+
+    node = MehlNode(context=context, parameter_overrides=list(GRID))
+    client_node = rclpy.create_node('param_client', context=context)
+    spinner.add(node, client_node)
+    client = client_node.create_client(SetParameters, '/hip_mehl/set_parameters')
+    spinner.until(lambda: client.service_is_ready())
+    request = SetParameters.Request(parameters=[Parameter('substep', value=4).to_parameter_msg()])
+    future = client.call_async(request)
+    spinner.until(future.done)
+    result = future.result().results[0]
+    assert not result.successful
+    assert 'substep: not a node or solver parameter; did you mean substeps' in result.reason
+    assert node.solver.parameters.substeps == DEFAULT_SETTING['substeps']
