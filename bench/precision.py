@@ -4,17 +4,18 @@
     python -m bench.precision [--settings 21,31,41,61,41s4,41g3,61g3s2,100r]
                               [--max-cycles 30] [--out build/precision] [--rescore]
 
-A setting is ``N[gR][sK][tTOL][r]``: N x N nodes, graded ``R`` into the loaded band
+A setting is ``N[gR][sK][tTOL][b][T][r]``: N x N nodes, graded ``R`` into the loaded band
 (``Parameters.grid_grading``; uniform without ``g``), ``K`` substeps per sample (1 without
 ``s``; with ``t`` the least of the adaptive time step), ``TOL`` the adaptive time step's
-tolerance (``Parameters.substep_tol``; fixed substeps without ``t``), and ``r`` for the
+tolerance (``Parameters.substep_tol``; fixed substeps without ``t``), ``b`` for BDF2
+(``time_scheme='bdf2'``), ``T`` for the reference's tight solver tolerances, and ``r`` for the
 paper's nested algorithm (``algorithm="reference"``; its warm-up cycles run with the default
 algorithm, which converges to the same fixed point, and only the timed cycles with the
 nested one). ``100r`` is the paper's setting.
 
 Each setting plays subject01 at 70 samples per cycle from rest (``start='dry'``): the first
-cycle, then cycles until the wear per cycle changes by less than 1 % twice in a row (or
-``--max-cycles``); the last cycle is the periodic one. For both it reports the largest
+cycle; then its periodic state is solved for (:func:`solver.periodic.periodic`, at most
+``--max-cycles``) and one periodic cycle played from it, timed. For both it reports the largest
 relative error over the cycle of n and p_max and of h_min, the relative error of the cycle's
 wear, the median and p95 wall time per sample of the periodic cycle, and the resident memory
 after each cycle (each setting in a fresh process, one core; times on a shared machine:
@@ -49,32 +50,54 @@ class Setting(NamedTuple):
     algorithm: str
     tol: float = 0.0
     """``Parameters.substep_tol``: 0 for fixed substeps."""
+    scheme: str = 'euler'
+    """``Parameters.time_scheme`` (``b`` in the name: ``bdf2``)."""
+    tight: bool = False
+    """The reference's tight solver tolerances (:data:`bench.reference.TIGHT`; ``T``)."""
 
     @classmethod
     def parse(cls, text: str) -> Setting:
-        m = re.fullmatch(r'(\d+)(?:g([0-9.]+))?(?:s(\d+))?(?:t([0-9.e-]+))?(r?)', text.strip())
+        m = re.fullmatch(
+            r'(\d+)(?:g([0-9.]+))?(?:s(\d+))?(?:t([0-9.e-]+))?(b?)(T?)(r?)', text.strip()
+        )
         if m is None:
-            msg = f'setting {text!r}: expected N[gR][sK][tTOL][r], e.g. 41, 41g3s4, 41t0.02, 100r'
+            msg = (
+                f'setting {text!r}: expected N[gR][sK][tTOL][b][T][r], e.g. 41, 41g3s4, '
+                '41t0.02, 41g2s2b, 100r'
+            )
             raise SystemExit(msg)
-        n, g, k, t, r = m.groups()
+        n, g, k, t, b, T, r = m.groups()
         algorithm = 'reference' if r else 'coupled'
-        return cls(int(n), float(g or 1.0), int(k or 1), algorithm, float(t or 0.0))
+        return cls(
+            int(n),
+            float(g or 1.0),
+            int(k or 1),
+            algorithm,
+            float(t or 0.0),
+            'bdf2' if b else 'euler',
+            bool(T),
+        )
 
     @property
     def name(self) -> str:
         g = f'g{self.grading:g}' if self.grading != 1.0 else ''
         k = f's{self.substeps}' if self.substeps != 1 else ''
         t = f't{self.tol:g}' if self.tol else ''
-        return f'{self.nodes}{g}{k}{t}{"r" if self.algorithm == "reference" else ""}'
+        b = 'b' if self.scheme == 'bdf2' else ''
+        T = 'T' if self.tight else ''
+        return f'{self.nodes}{g}{k}{t}{b}{T}{"r" if self.algorithm == "reference" else ""}'
 
     @property
     def family(self) -> str:
         g = f'graded {self.grading:g}' if self.grading != 1.0 else 'uniform'
+        scheme = ', BDF2' if self.scheme == 'bdf2' else ''
+        scheme += ', tight tolerances' if self.tight else ''
         if self.tol:
-            return f'{g}, adaptive step (tol {self.tol:g}), {self.algorithm}'
-        return f'{g}, {self.substeps} step(s)/sample, {self.algorithm}'
+            return f'{g}, adaptive step (tol {self.tol:g}){scheme}, {self.algorithm}'
+        return f'{g}, {self.substeps} step(s)/sample{scheme}, {self.algorithm}'
 
     def parameters(self, algorithm: str | None = None) -> Any:
+        from bench.reference import TIGHT
         from solver import Parameters
 
         return Parameters(
@@ -84,6 +107,8 @@ class Setting(NamedTuple):
             substeps=self.substeps,
             substep_tol=self.tol,
             algorithm=algorithm or self.algorithm,
+            time_scheme=self.scheme,
+            **(TIGHT if self.tight else {}),
         )
 
 
@@ -114,40 +139,40 @@ def _play(s: Any, N: np.ndarray, W: np.ndarray, dt: float) -> Cycle:
 
 
 def measure(setting: Setting, max_cycles: int, log: Any = sys.stderr) -> dict[str, Any]:
-    """Play ``setting`` from rest into the periodic state; its cycles and timings."""
-    from bench.reference import settled
+    """Play ``setting`` from rest, solve for its periodic state
+    (:func:`solver.periodic.periodic`, tolerance 3e-3) and play one timed periodic cycle
+    from it; its cycles and timings."""
     from solver import Solver
     from solver.gait import cup_frame_inputs
+    from solver.periodic import Gait, periodic
 
     P = setting.parameters()
     N, W, dt = cup_frame_inputs(P, samples_per_cycle=SAMPLES)
     s = Solver(P)
     first = _play(s, N, W, dt)
-    warm = Solver(setting.parameters('coupled')) if setting.algorithm != 'coupled' else s
-    if warm is not s:
-        warm.restore(s.state)
-    wear = [first.wear]
     rss = [rss_mb()]
-    last = first
-    while not settled(wear, 0.01) and len(wear) < max_cycles:
-        last = _play(warm, N, W, dt)
-        wear.append(last.wear)
-        rss.append(rss_mb())
-    if warm is not s:  # the timed periodic cycle with the setting's own algorithm
-        s.restore(warm.state)
-        last = _play(s, N, W, dt)
-        wear.append(last.wear)
-        rss.append(rss_mb())
+    # the warm-up with the default algorithm, which converges to the same fixed point
+    warm = setting.parameters('coupled')
+    found = periodic(
+        warm,
+        Gait(N, W, dt, np.zeros(3)),
+        tol=3e-3,
+        max_cycles=max_cycles,
+        after_cycle=lambda it, _: rss.append(rss_mb()),
+    )
+    s.restore(found.state)
+    last = _play(s, N, W, dt)
+    rss.append(rss_mb())
     print(
-        f'{setting.name}: {len(wear)} cycles, wear {wear[0]:.3g} ... {wear[-1]:.3g}',
+        f'{setting.name}: {found.played} + 1 cycles, wear {first.wear:.3g} ... {last.wear:.3g}',
         file=log,
         flush=True,
     )
     return {
         'first': first,
         'periodic': last,
-        'cycles': len(wear),
-        'settled': settled(wear, 0.01),
+        'cycles': found.played + 1,
+        'settled': found.converged,
         'rss_mb': rss,
         'peak_rss_mb': peak_rss_mb(),
     }

@@ -17,7 +17,10 @@ def test_settings_parse_and_name_themselves() -> None:
     adaptive = Setting.parse('41t0.02')
     assert adaptive.parameters().substep_tol == 0.02 and adaptive.name == '41t0.02'
     assert 'adaptive' in adaptive.family
-    with pytest.raises(SystemExit, match=r"setting '41x41': expected N\[gR\]\[sK\]\[tTOL\]\[r\]"):
+    bdf2 = Setting.parse('41g2s2bT')
+    assert bdf2.name == '41g2s2bT' and 'BDF2' in bdf2.family
+    assert bdf2.parameters().time_scheme == 'bdf2' and bdf2.parameters().tol_N == 1e-4
+    with pytest.raises(SystemExit, match=r"setting '41x41': expected N\[gR\]\[sK\]\[tTOL\]\[b\]"):
         Setting.parse('41x41')
 
 
