@@ -127,7 +127,8 @@ class Record:
     done: bool
     extra: dict[str, Any] = field(default_factory=dict)
     """Of a BDF2 level: ``periodic_mm3_per_year`` (the mean of the last cycles), ``noise``
-    (half their range), ``residuals``, ``mixed`` and ``cycles_played`` of the iteration."""
+    (half their range), ``residuals``, ``mixed`` and ``cycles_played`` of the iteration,
+    and the ``regimes`` of the periodic cycle (:class:`Regimes`) once it is settled."""
 
     @property
     def periodic_wear(self) -> float:
@@ -166,7 +167,7 @@ class Record:
         )
 
 
-EXTRA = ('periodic_mm3_per_year', 'noise', 'residuals', 'mixed', 'cycles_played')
+EXTRA = ('periodic_mm3_per_year', 'noise', 'residuals', 'mixed', 'cycles_played', 'regimes')
 
 
 def record_path(source: str, level: Level) -> Path:
@@ -328,7 +329,7 @@ def run_periodic_level(
         )
 
     if not rec.done:
-        periodic(
+        found = periodic(
             P,
             gait,
             tol=tol,
@@ -337,6 +338,13 @@ def run_periodic_level(
             after_cycle=after_cycle,
             progress=lambda line: print(f'  {level.name} {line}', file=log, flush=True),
         )
+        if found.converged:  # where the periodic cycle's wear is made
+            from solver import Solver
+
+            s = Solver(P)
+            s.restore(found.state)
+            rec.extra['regimes'] = regime_split(s, N, W, dt)._asdict()
+            _write(record_path(source, level), json.dumps(rec.to_json()))
     return rec
 
 
@@ -403,43 +411,48 @@ class Regimes(NamedTuple):
     """Median number of nodes in contact per sample."""
 
 
+def regime_split(s: Any, N: Array, W: Array, dt: float) -> Regimes:
+    """Play one cycle from the state of ``s`` and split its wear by the regime of each node
+    at the end of each sample."""
+    from solver import annual_wear_rate
+    from solver.reynolds import area_weights
+
+    P = s.parameters
+    A = area_weights(s.grid, P.cup_radius)
+    parts = np.zeros(3)
+    hw = np.zeros(3)
+    contact_nodes = []
+    for k in range(len(N)):
+        before = s.state.wear_depth
+        r = s.step(load=N[k], omega=W[k], dt=dt)
+        dV = A * (r.wear_depth - before)
+        contact = r.contact_pressure > 0.0
+        thin = ~contact & (r.film < 2.0 * P.boundary_layer)
+        for i, m in enumerate((contact, thin, ~contact & ~thin)):
+            parts[i] += dV[m].sum()
+            hw[i] += (dV * r.film)[m].sum()
+        contact_nodes.append(int(contact.sum()))
+    total = parts.sum()
+    share = parts / total
+    return Regimes(
+        annual_wear_rate(float(total)),
+        float(share[0]),
+        float(share[1]),
+        float(share[2]),
+        float(hw[1] / parts[1]) if parts[1] > 0 else math.nan,
+        float(hw[2] / parts[2]) if parts[2] > 0 else math.nan,
+        float(np.median(contact_nodes)),
+    )
+
+
 def regimes(source: str, level: Level) -> tuple[Regimes, Regimes | None]:
     """The first cycle from rest and (when the level has a saved state) a periodic cycle."""
-    from solver import Parameters, Solver, SolverState, annual_wear_rate
+    from solver import Parameters, Solver, SolverState
     from solver.gait import cup_frame_inputs
-    from solver.reynolds import area_weights
 
     P = Parameters(**level.parameters)
     N, W, dt = cup_frame_inputs(P, samples_per_cycle=SAMPLES_PER_CYCLE, source=SOURCES[source])
-
-    def cycle(s: Solver) -> Regimes:
-        A = area_weights(s.grid, P.cup_radius)
-        parts = np.zeros(3)
-        hw = np.zeros(3)
-        contact_nodes = []
-        for k in range(SAMPLES_PER_CYCLE):
-            before = s.state.wear_depth
-            r = s.step(load=N[k], omega=W[k], dt=dt)
-            dV = A * (r.wear_depth - before)
-            contact = r.contact_pressure > 0.0
-            thin = ~contact & (r.film < 2.0 * P.boundary_layer)
-            for i, m in enumerate((contact, thin, ~contact & ~thin)):
-                parts[i] += dV[m].sum()
-                hw[i] += (dV * r.film)[m].sum()
-            contact_nodes.append(int(contact.sum()))
-        total = parts.sum()
-        share = parts / total
-        return Regimes(
-            annual_wear_rate(float(total)),
-            float(share[0]),
-            float(share[1]),
-            float(share[2]),
-            float(hw[1] / parts[1]) if parts[1] > 0 else math.nan,
-            float(hw[2] / parts[2]) if parts[2] > 0 else math.nan,
-            float(np.median(contact_nodes)),
-        )
-
-    first = cycle(Solver(P))
+    first = regime_split(Solver(P), N, W, dt)
     state_file = CHECKPOINTS / f'{source}-{level.name}.npz'
     rec = load_record(source, level)
     if not state_file.is_file() or rec is None or not rec.done:
@@ -447,7 +460,7 @@ def regimes(source: str, level: Level) -> tuple[Regimes, Regimes | None]:
     s = Solver(P)
     with np.load(state_file) as z:
         s.restore(SolverState.from_arrays(dict(z)))
-    return first, cycle(s)
+    return first, regime_split(s, N, W, dt)
 
 
 def _main_args(argv: list[str] | None) -> argparse.Namespace:
@@ -491,9 +504,12 @@ def main(argv: list[str] | None = None) -> int:
             'Delta_b (wear-weighted h) | thicker film (wear-weighted h) | nodes in contact |'
         )
         print('|---|---|---|---|---|---|')
-        for name, r in zip(
-            ('first from rest', 'periodic'), regimes(args.source, args.level), strict=True
-        ):
+        split = regimes(args.source, args.level)
+        rec = load_record(args.source, args.level)
+        if split[1] is not None and rec is not None and args.level.scheme == 'bdf2':
+            rec.extra['regimes'] = split[1]._asdict()  # kept in the level's record
+            _write(record_path(args.source, args.level), json.dumps(rec.to_json()))
+        for name, r in zip(('first from rest', 'periodic'), split, strict=True):
             if r is not None:
                 print(
                     f'| {name} | {r.wear:.3g} | {r.contact:.0%} | {r.thin:.0%} '

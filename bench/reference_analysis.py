@@ -1,10 +1,10 @@
 """The analysis of :mod:`bench.reference`: observed orders, Richardson values and error bars
 of the reference quantities, written to ``bench/reference/<source>.json``.
 
-Space is extrapolated along three grids at the finest time step (8 substeps): 41, 81 and
-161 nodes a side for subject01's first cycle (h halves), 41, 57 and 81 for its periodic
-state and for both cycles of the ISO waveform (h falls by about sqrt 2; the periodic state
-on 161 x 161 takes hours), see :data:`SERIES`. Time is extrapolated
+Space is extrapolated along three grids: 41, 81 and 161 nodes a side at 8 backward-Euler
+substeps for subject01's first cycle (h halves); 81, 121 and 161 at 2 BDF2 steps for its
+periodic state; 41, 57 and 81 at 8 substeps for both cycles of the ISO waveform (h falls by
+about sqrt 2), see :data:`SERIES`. Time is extrapolated
 along three time steps on one grid (2, 4, 8 substeps: dt halves; on 161 x 161 for the
 first cycle of subject01, on 81 x 81 otherwise). The value is the
 space extrapolation plus the time correction, the error bar the sum of both bars (errors
@@ -25,19 +25,24 @@ from bench.reference import RECORDS, Extrapolation, Level, Record, load_record, 
 
 _COARSE = (Level(41, 8), Level(57, 8), Level(81, 8))
 _TIME_81 = (Level(81, 2), Level(81, 4), Level(81, 8))
+_BDF2_SPACE = (Level(81, 2, 'bdf2'), Level(121, 2, 'bdf2'), Level(161, 2, 'bdf2'))
+_BDF2_TIME = (Level(81, 2, 'bdf2'), Level(81, 4, 'bdf2'), Level(81, 8, 'bdf2'))
 SERIES: dict[str, dict[str, tuple[tuple[Level, ...], tuple[Level, ...]]]] = {
     'subject01': {
         'first': (
             (Level(41, 8), Level(81, 8), Level(161, 8)),
             (Level(161, 2), Level(161, 4), Level(161, 8)),
         ),
-        'periodic': (_COARSE, _TIME_81),
+        'periodic': (_BDF2_SPACE, _BDF2_TIME),
+        'periodic_euler': (_COARSE, _TIME_81),
     },
     'iso': {'first': (_COARSE, _TIME_81), 'periodic': (_COARSE, _TIME_81)},
 }
 """The (space, time) series of each source and cycle: subject01's first cycle on 41, 81 and
-161 nodes and in time on 161 x 161; its periodic state, and the ISO waveform's cycles, on
-41, 57 and 81 nodes and in time on 81 x 81."""
+161 nodes and in time on 161 x 161 (backward Euler); its periodic state with BDF2, solved
+for (:func:`solver.periodic.periodic`), on 81, 121 and 161 nodes at 2 steps per sample and
+in time on 81 x 81 (2, 4, 8 steps), and the earlier backward-Euler series of marched
+levels beside it; the ISO waveform's cycles on 41, 57 and 81 nodes and in time on 81 x 81."""
 PER_STEP = ('p_max', 'h_min')
 
 
@@ -116,11 +121,13 @@ def analyse(source: str) -> str:
         assert r is not None
         out['levels'][lv.name] = {
             'cycle_wear_mm3_per_year': r.cycle_wear,
+            'periodic_mm3_per_year': r.periodic_wear,
+            'noise_mm3_per_year': r.extra.get('noise'),
             'periodic': r.done,
             'seconds_per_cycle': r.seconds / max(len(r.cycle_wear), 1),
         }
     lines = [f'reference for {source} (mm^3/year; orders in h and in dt)', '']
-    for which in ('first', 'periodic'):
+    for which in series:
         SPACE, TIME = series[which]
         space = [records[lv] for lv in SPACE]
         time = [records[lv] for lv in TIME]
@@ -132,8 +139,8 @@ def analyse(source: str) -> str:
         if ok:
             sp = [r for r in space if r is not None]
             tm = [r for r in time if r is not None]
-            wear = [r.cycle_wear[0] if which == 'first' else r.cycle_wear[-1] for r in sp]
-            wear_t = [r.cycle_wear[0] if which == 'first' else r.cycle_wear[-1] for r in tm]
+            wear = [r.cycle_wear[0] if which == 'first' else r.periodic_wear for r in sp]
+            wear_t = [r.cycle_wear[0] if which == 'first' else r.periodic_wear for r in tm]
             s = richardson(wear[0], wear[1], wear[2], h_s)
             t = richardson(wear_t[0], wear_t[1], wear_t[2], h_t)
             value, error = _combined(s, t)
@@ -171,20 +178,27 @@ def analyse(source: str) -> str:
                 for lv in (*SPACE, *TIME)
                 if lv not in have
                 or (
-                    which == 'periodic' and not records[lv].done  # type: ignore[union-attr]
+                    which != 'first' and not records[lv].done  # type: ignore[union-attr]
                 )
             ]
             entry['missing'] = missing
             lines.append(f'{which} cycle: no extrapolation, levels missing: {missing}')
         out[which] = entry
     lines.append('')
-    lines.append('| level | cycles | periodic | wear per cycle (first, ..., last) | s/cycle |')
-    lines.append('|---|---|---|---|---|')
+    lines.append(
+        '| level | cycles | settled | wear per cycle (first, ..., last) | periodic | s/cycle |'
+    )
+    lines.append('|---|---|---|---|---|---|')
     for name, lv in out['levels'].items():
         w = lv['cycle_wear_mm3_per_year']
         shown = ', '.join(f'{x:.3g}' for x in (w if len(w) <= 6 else [*w[:3], *w[-3:]]))
+        noise = lv['noise_mm3_per_year']
+        periodic = f'{lv["periodic_mm3_per_year"]:.3f}' + (
+            f' +- {noise:.3f}' if noise is not None else ''
+        )
         lines.append(
-            f'| {name} | {len(w)} | {lv["periodic"]} | {shown} | {lv["seconds_per_cycle"]:.0f} |'
+            f'| {name} | {len(w)} | {lv["periodic"]} | {shown} | {periodic} '
+            f'| {lv["seconds_per_cycle"]:.0f} |'
         )
     path = RECORDS / f'{source}.json'
     path.write_text(json.dumps(out, indent=1, allow_nan=True))
@@ -205,7 +219,7 @@ def finest(source: str, which: str) -> Record:
     """The record of the finest level that has ``which`` ('first': any; 'periodic': a
     settled one), by nodes and then substeps."""
     found = []
-    for path in RECORDS.glob(f'{source}-*x*.json'):
+    for path in RECORDS.glob(f'{source}-*[xb]*.json'):
         r = Record.from_json(json.loads(path.read_text()))
         if r.cycle_wear and (which == 'first' or r.done):
             found.append(r)
@@ -237,7 +251,7 @@ def reference_cycle(which: str, source: str = 'subject01') -> dict[str, Any]:
         'n': c['n'],
         'p_max': c['p_max'],
         'h_min': c['h_min'],
-        'wear': r.cycle_wear[0] if which == 'first' else r.cycle_wear[-1],
+        'wear': r.cycle_wear[0] if which == 'first' else r.periodic_wear,
         'wear_error': math.nan,
         'basis': f'the finest level, {r.level.name} (not extrapolated)',
     }
