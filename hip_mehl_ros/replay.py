@@ -93,6 +93,19 @@ _START_TEXT = {
 }
 
 
+def traced(provenance: dict[str, str], key: str) -> str | None:
+    """``hip_mehl.<key>`` of an input bag, or of the input bag behind a results bag (whose
+    metadata keeps it as ``hip_mehl.input.<key>``, and a replay of that as
+    ``hip_mehl.input.input.<key>``): the nearest one in the chain of replays."""
+    prefix = 'hip_mehl.'
+    while True:
+        if prefix + key in provenance:
+            return provenance[prefix + key]
+        if not any(k.startswith(prefix + 'input.') for k in provenance):
+            return None
+        prefix += 'input.'
+
+
 def default_out(bag: Path) -> Path:
     stamp = datetime.now(UTC).strftime('%Y%m%d-%H%M%S')
     return Path('results') / f'{bag.name}-{stamp}'
@@ -135,8 +148,9 @@ def replay(
         raise HipMehlError(msg)
     provenance = bags.custom_data(bag)
     params = dict(overrides or {})
-    if 'cycle_period' not in params and 'hip_mehl.period_s' in provenance:
-        params['cycle_period'] = float(provenance['hip_mehl.period_s'])
+    period = traced(provenance, 'period_s')
+    if 'cycle_period' not in params and period is not None:
+        params['cycle_period'] = float(period)
     if 'first_dt' not in params and len(samples) > 1:
         params['first_dt'] = (samples[1].stamp_ns - samples[0].stamp_ns) / 1e9
     if 'max_dt' not in params and 'first_dt' in params:

@@ -60,7 +60,9 @@ def gait_of_bag(path: Path, P: Parameters, body_weight: float) -> Gait:
         raise HipMehlError(msg)
     t = np.array([s.stamp_ns for s in samples], dtype=float) / 1e9
     dt = float(np.median(np.diff(t)))
-    period = bags.custom_data(path).get('hip_mehl.period_s')
+    from hip_mehl_ros.replay import traced
+
+    period = traced(bags.custom_data(path), 'period_s')
     if period is not None and t[-1] - t[0] + dt < float(period) - dt / 2:
         msg = (
             f'{path}: no full gait cycle: {len(t)} samples cover {t[-1] - t[0] + dt:.3f} s, '

@@ -203,3 +203,31 @@ def test_a_recording_that_starts_from_a_checkpoint_replays_from_it(results, tmp_
     # and its results keep that initial state, so they reproduce from their directory
     assert (out / INITIAL_STATE).read_bytes() == (tail / INITIAL_STATE).read_bytes()
     assert 'resumed after 6 steps' in bags.custom_data(out)['hip_mehl.initial_state']
+
+
+def test_a_replay_of_its_own_recording_publishes_the_same_numbers(results, tmp_path: Path) -> None:
+    # a results bag keeps its input bag's cycle period as hip_mehl.input.period_s: its
+    # replay (and a replay of that) projects the annual rate over the same period
+    out, summary = results
+    config = json.loads(bags.custom_data(out)['hip_mehl.config'])
+    first, second = tmp_path / 'again', tmp_path / 'again-again'
+    overrides = dict(config['solver'])
+    again = replay(out, out=first, progress=None, overrides=overrides)
+    twice = replay(first, out=second, progress=None, overrides=overrides)
+    keys = ('volume', 'annual_rate', 'walking_rate')
+    wear = [
+        [tuple(getattr(m, k) for k in keys) for _, m in _messages(b, '/mehl/wear')]
+        for b in (out, first, second)
+    ]
+    assert np.array_equal(wear[0], wear[1], equal_nan=True)  # NaN: no walking rate yet
+    assert np.array_equal(wear[0], wear[2], equal_nan=True)
+    for s in (again, twice):
+        assert (s.cycles, s.annual_rate, s.last_cycle_rate) == (
+            summary.cycles,
+            summary.annual_rate,
+            summary.last_cycle_rate,
+        )
+    assert (
+        json.loads(bags.custom_data(second)['hip_mehl.config'])['node']['cycle_period']
+        == (config['node']['cycle_period'])
+    )
