@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from hip_mehl_ros.checkpoint import INITIAL_STATE
-from hip_mehl_ros.convert import Sample, bag_input_messages, sample_from_messages, stamp_ns
+from hip_mehl_ros.convert import HIP_FRAME, Input, Sample, bag_input_messages, stamp_ns
 from hip_mehl_ros.errors import HipMehlError
 from hip_mehl_ros.typestore import typestore
 from solver.gait import GaitCycle
@@ -113,12 +113,10 @@ def _reader(path: str | Path) -> Iterator[Any]:
         raise HipMehlError(msg) from None
 
 
-def read_samples(path: str | Path) -> list[Sample]:
-    """The input samples of a bag, paired by header stamp, in stamp order.
-
-    A wrench without a twist of the same stamp (or the reverse) raises
-    :class:`HipMehlError` naming the stamp.
-    """
+def read_inputs(path: str | Path) -> list[Input]:
+    """Every input stamp of a bag, in stamp order, as recorded: a wrench without a twist of
+    the same stamp (or the reverse) is an :class:`~hip_mehl_ros.convert.Input` with the
+    other missing; frame_ids are kept."""
     wrenches: dict[int, Any] = {}
     twists: dict[int, Any] = {}
     with _reader(path) as reader:
@@ -135,11 +133,53 @@ def read_samples(path: str | Path) -> list[Sample]:
         for conn, _, raw in reader.messages(connections=conns):
             m = reader.deserialize(raw, conn.msgtype)
             (wrenches if conn.topic == WRENCH_TOPIC else twists)[stamp_ns(m.header.stamp)] = m
-    unpaired = sorted(set(wrenches) ^ set(twists))
+    out = []
+    for k in sorted(set(wrenches) | set(twists)):
+        w, t = wrenches.get(k), twists.get(k)
+        out.append(
+            Input(
+                k,
+                None if w is None else _vector(w.wrench.force),
+                None if t is None else _vector(t.twist.angular),
+                HIP_FRAME if w is None else str(w.header.frame_id),
+                HIP_FRAME if t is None else str(t.header.frame_id),
+            )
+        )
+    return out
+
+
+def _vector(v: Any) -> Any:
+    import numpy as np
+
+    return np.array([v.x, v.y, v.z], dtype=float)
+
+
+def read_samples(path: str | Path) -> list[Sample]:
+    """The input samples of a bag, paired by header stamp, in stamp order: a whole gait.
+
+    A wrench without a twist of the same stamp (or the reverse), or a sample in another
+    frame than the hip's, raises :class:`HipMehlError` naming the first such stamp and how
+    many there are (``replay`` plays such a bag sample by sample, :func:`read_inputs`).
+    """
+    inputs = read_inputs(path)
+    unpaired = [x.stamp_ns for x in inputs if not x.paired]
     if unpaired:
-        msg = f'{path}: wrench and twist stamps do not pair, first unpaired stamp {unpaired[0]} ns'
+        msg = (
+            f'{path}: wrench and twist stamps do not pair: {len(unpaired)} of {len(inputs)} '
+            f'stamps unpaired, the first at {unpaired[0]} ns (hip-mehl replay plays such a '
+            'bag sample by sample)'
+        )
         raise HipMehlError(msg)
-    return [sample_from_messages(wrenches[k], twists[k]) for k in sorted(wrenches)]
+    foreign = [x for x in inputs if HIP_FRAME != x.wrench_frame or HIP_FRAME != x.twist_frame]
+    if foreign:
+        f = foreign[0]
+        frame = f.wrench_frame if f.wrench_frame != HIP_FRAME else f.twist_frame
+        msg = (
+            f'{path}: {len(foreign)} of {len(inputs)} samples are not in the {HIP_FRAME!r} '
+            f'frame, the first at {f.stamp_ns} ns in {frame!r}'
+        )
+        raise HipMehlError(msg)
+    return [x.sample for x in inputs]
 
 
 def custom_data(path: str | Path) -> dict[str, str]:

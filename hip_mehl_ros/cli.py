@@ -333,7 +333,7 @@ def _run(args: argparse.Namespace) -> int:
             start_state=args.start_state,
         )
         print(summary.text())
-        return 0
+        return 0 if summary.solved else 1
     if args.command == 'node':
         return _node(args)
     if args.command == 'report':

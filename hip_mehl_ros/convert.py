@@ -33,6 +33,29 @@ class Sample(NamedTuple):
     """(3,) rad/s, hip frame."""
 
 
+class Input(NamedTuple):
+    """One stamp of an input stream as recorded: its wrench and twist (either may be lost)
+    with their frame_ids. A :class:`Sample` when both are there."""
+
+    stamp_ns: int
+    force: Array | None
+    """(3,) N, or None where the wrench of this stamp is missing."""
+    omega: Array | None
+    """(3,) rad/s, or None where the twist is missing."""
+    wrench_frame: str = HIP_FRAME
+    twist_frame: str = HIP_FRAME
+
+    @property
+    def paired(self) -> bool:
+        return self.force is not None and self.omega is not None
+
+    @property
+    def sample(self) -> Sample:
+        """The paired sample (frames not checked)."""
+        assert self.force is not None and self.omega is not None
+        return Sample(self.stamp_ns, self.force, self.omega)
+
+
 def message_class(kind: str) -> Any:
     """The rclpy class of ``'pkg/msg/Name'``."""
     import importlib
@@ -123,6 +146,23 @@ def input_messages(sample: Sample) -> tuple[Any, Any]:
     _header(t, sample.stamp_ns, HIP_FRAME)
     _set_vec(w.wrench.force, sample.force)
     _set_vec(t.twist.angular, sample.omega)
+    return w, t
+
+
+def recorded_input_messages(record: Input) -> tuple[Any, Any]:
+    """:class:`Input` -> rclpy ``(WrenchStamped or None, TwistStamped or None)`` with the
+    recorded frame_ids: what was in the bag, as it was."""
+    from geometry_msgs.msg import TwistStamped, WrenchStamped
+
+    w = t = None
+    if record.force is not None:
+        w = WrenchStamped()
+        _header(w, record.stamp_ns, record.wrench_frame)
+        _set_vec(w.wrench.force, record.force)
+    if record.omega is not None:
+        t = TwistStamped()
+        _header(t, record.stamp_ns, record.twist_frame)
+        _set_vec(t.twist.angular, record.omega)
     return w, t
 
 

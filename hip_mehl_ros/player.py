@@ -26,6 +26,10 @@ class Answers:
     def __init__(self) -> None:
         self.count = 0
         self.converged = 0
+        self.unpaired = 0
+        """Answered as an unpaired wrench or twist (no partner of its stamp)."""
+        self.foreign = 0
+        """Answered as a sample in another frame than the input frame."""
         self.full_film = 0
         self.retries = 0
         self.p_max = float('nan')
@@ -37,6 +41,8 @@ class Answers:
         self.count += 1
         self.last = m
         if not m.converged:
+            self.unpaired += m.error.startswith('unpaired')
+            self.foreign += 'frame_id' in m.error
             return
         self.converged += 1
         self.full_film += m.regime == m.REGIME_FULL_FILM
@@ -48,20 +54,27 @@ class Answers:
 
 
 class Player(Node):
-    """Publishes ``samples`` on ``/hip/wrench`` and ``/hip/twist``."""
+    """Publishes recorded inputs on ``/hip/wrench`` and ``/hip/twist`` as they were: a stamp
+    with both messages is a sample, a stamp with one is published alone (the node answers it
+    as unpaired once a later pair forms), frame_ids as recorded."""
 
     def __init__(
         self,
-        samples: Sequence[convert.Sample],
+        inputs: Sequence[convert.Input],
         *,
         context: Any = None,
         window: int = 4,
         depth: int = 1000,
     ) -> None:
         super().__init__('hip_mehl_player', context=context)
-        self.samples = list(samples)
+        self.inputs = list(inputs)
+        paired = [i for i, x in enumerate(self.inputs) if x.paired]
+        self.expected = paired[-1] + 1 if paired else 0
+        """Stamps the node answers: unpaired ones after the last pair have nothing to
+        answer them (:attr:`unanswered`)."""
         self.window = max(1, min(window, depth // 2))
         self.sent = 0
+        self._unpaired_sent = 0
         self.answered = 0
         self.answers = Answers()
         self._wrench = self.create_publisher(WrenchStamped, '/hip/wrench', reliable(depth))
@@ -69,8 +82,19 @@ class Player(Node):
         self.create_subscription(State, STATE_TOPIC, self._on_state, reliable(depth))
 
     @property
+    def unanswered(self) -> int:
+        """Unpaired stamps after the bag's last pair."""
+        return len(self.inputs) - self.expected
+
+    @property
+    def published(self) -> tuple[int, int]:
+        """Wrench and twist messages published so far."""
+        sent = self.inputs[: self.sent]
+        return sum(x.force is not None for x in sent), sum(x.omega is not None for x in sent)
+
+    @property
     def done(self) -> bool:
-        return self.answered >= len(self.samples)
+        return self.answered >= self.expected and self.sent >= len(self.inputs)
 
     def connected(self) -> bool:
         """True when the node subscribes to both inputs and publishes the state."""
@@ -81,12 +105,22 @@ class Player(Node):
         )
 
     def pump(self) -> None:
-        """Publish samples while fewer than ``window`` await an answer."""
-        while self.sent < len(self.samples) and self.sent - self.answered < self.window:
-            w, t = convert.input_messages(self.samples[self.sent])
-            self._wrench.publish(w)
-            self._twist.publish(t)
+        """Publish inputs while fewer than ``window`` await an answer."""
+        while self.sent < len(self.inputs) and (
+            self._in_flight() < self.window or self.sent >= self.expected
+        ):
+            self._unpaired_sent += not self.inputs[self.sent].paired
+            w, t = convert.recorded_input_messages(self.inputs[self.sent])
+            if w is not None:
+                self._wrench.publish(w)
+            if t is not None:
+                self._twist.publish(t)
             self.sent += 1
+
+    def _in_flight(self) -> int:
+        """Pairs sent and not answered yet (an unpaired stamp is answered only when a later
+        pair forms, so it does not hold the window)."""
+        return (self.sent - self._unpaired_sent) - (self.answered - self.answers.unpaired)
 
     def _on_state(self, m: Any) -> None:
         self.answered += 1

@@ -62,6 +62,18 @@ class ReplaySummary:
     """The grid, as ``Parameters.grid_description``."""
     retries: int = 0
     """Samples solved again in more substeps after their first attempt did not converge."""
+    unpaired: int = 0
+    """Stamps with a wrench and no twist or the reverse, answered as not solved."""
+    foreign: int = 0
+    """Samples in another frame than the input frame, answered as not solved."""
+    unanswered: int = 0
+    """Unpaired stamps after the bag's last pair: no later pair forms to answer them."""
+    time_scheme: str = 'euler'
+    """``Parameters.time_scheme``."""
+
+    @property
+    def solved(self) -> int:
+        return self.steps - self.failed
 
     def text(self) -> str:
         return '\n'.join(
@@ -69,8 +81,19 @@ class ReplaySummary:
                 f'results:            {self.out}',
                 f'start:              {_START_TEXT.get(self.start, self.start)}',
                 f'grid:               {self.grid}',
-                f'steps:              {self.steps} ({self.failed} failed, '
-                f'{self.retries} retried in more substeps)',
+                f'steps:              {self.steps} answered: {self.solved} solved '
+                f'({self.retries} retried in more substeps), {self.failed} not solved'
+                + (
+                    f' ({self.unpaired} unpaired, {self.foreign} in another frame, '
+                    f'{self.failed - self.unpaired - self.foreign} failed)'
+                    if self.failed
+                    else ''
+                )
+                + (
+                    f'; {self.unanswered} unpaired at the end, unanswered'
+                    if self.unanswered
+                    else ''
+                ),
                 f'p_max:              {self.p_max / 1e6:.3f} MPa at t = {self.p_max_time:.4f} s',
                 f'h_min:              {self.h_min * 1e9:.2f} nm',
                 f'full-film fraction: {100 * self.full_film_fraction:.1f} % of steps',
@@ -80,13 +103,15 @@ class ReplaySummary:
                 f'annual wear rate:   {self.annual_rate:.3f} mm^3/year over the replay, '
                 f'{self.last_cycle_rate:.3f} in its last cycle',
                 f'time step:          {self.sample_period * 1e3:.2f} ms per sample, '
-                f'{self.substeps} backward-Euler step(s) each (the wear depends on it)',
+                f'{self.substeps} {_SCHEME_TEXT.get(self.time_scheme, self.time_scheme)} '
+                'step(s) each (the wear depends on it)',
                 f'wall time:          {self.wall_time:.1f} s '
                 f'({self.wall_time / max(self.steps, 1):.3f} s/step)',
             ]
         )
 
 
+_SCHEME_TEXT = {'euler': 'backward-Euler', 'bdf2': 'BDF2'}
 _START_TEXT = {
     'dry': 'dry (from rest: the film drained under the first load)',
     'separated': 'separated (centred head: a squeeze film carries the first load)',
@@ -142,9 +167,9 @@ def replay(
     from hip_mehl_ros.recorder import Recorder, recorded_topics
 
     bag = Path(bag)
-    samples = bags.read_samples(bag)
-    if not samples:
-        msg = f'{bag}: no samples'
+    samples = bags.read_inputs(bag)
+    if not any(x.paired for x in samples):
+        msg = f'{bag}: no samples (no stamp with both a wrench and a twist)'
         raise HipMehlError(msg)
     provenance = bags.custom_data(bag)
     params = dict(overrides or {})
@@ -213,11 +238,12 @@ def replay(
             if progress is not None and player.answered - reported >= every:
                 reported = player.answered
                 _progress(progress, player, start)
+        wrenches, twists = player.published
         expected = {
-            bags.WRENCH_TOPIC: len(samples),
-            bags.TWIST_TOPIC: len(samples),
-            STATE_TOPIC: len(samples),
-            '/diagnostics': len(samples),
+            bags.WRENCH_TOPIC: wrenches,
+            bags.TWIST_TOPIC: twists,
+            STATE_TOPIC: player.expected,
+            '/diagnostics': player.expected,
             '/mehl/eccentricity': node.steps - steps_before,
             '/mehl/pressure': node.steps - steps_before,
             '/mehl/wear': node.steps - steps_before,
@@ -230,6 +256,7 @@ def replay(
         )
         wall = time.perf_counter() - start
         summary = _summary(out, player.answers, node, samples, wall, wear_before)
+        summary = dataclasses.replace(summary, unanswered=player.unanswered)
         if start_state is not None:
             summary = dataclasses.replace(summary, start=f'the saved state {start_state}')
         fields = {k: (str(v) if isinstance(v, Path) else v) for k, v in summary.__dict__.items()}
@@ -248,7 +275,7 @@ def _wait(executor: Any, condition: Any, timeout: float, what: str) -> None:
 
 
 def _progress(stream: TextIO, player: Any, start: float) -> None:
-    n, total = player.answered, len(player.samples)
+    n, total = player.answered, player.expected
     last = player.answers.last
     rate = (time.perf_counter() - start) / n
     stream.write(
@@ -306,4 +333,7 @@ def _summary(
         start=str(node.solver.parameters.start),
         grid=node.solver.parameters.grid_description,
         retries=answers.retries,
+        unpaired=answers.unpaired,
+        foreign=answers.foreign,
+        time_scheme=str(node.solver.parameters.time_scheme),
     )

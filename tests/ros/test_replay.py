@@ -42,7 +42,7 @@ def test_the_summary_and_the_config_name_the_time_step(short_bag: Path, results)
     assert summary.substeps == 2
     assert '2 backward-Euler step(s) each' in summary.text()
     assert 'start:              dry (from rest' in summary.text()
-    assert '12 (0 failed, 0 retried in more substeps)' in summary.text()
+    assert '12 answered: 12 solved (0 retried in more substeps), 0 not solved' in summary.text()
     states = [m for _, m in _messages(out, '/mehl/state')]
     assert all(m.substeps == 2 and m.retries == 0 for m in states)
     # a replay of the results bag with its recorded parameters steps the same way
@@ -231,3 +231,57 @@ def test_a_replay_of_its_own_recording_publishes_the_same_numbers(results, tmp_p
         json.loads(bags.custom_data(second)['hip_mehl.config'])['node']['cycle_period']
         == (config['node']['cycle_period'])
     )
+
+
+def _lossy_bag(path: Path) -> Path:
+    """60 samples of subject01; the twists of 3 lost (samples 10, 11, 30) and the frame of
+    5 samples ``world`` (40-44)."""
+    from hip_mehl_ros.convert import Sample, bag_input_messages
+    from hip_mehl_ros.typestore import typestore
+
+    cycle = make_cycle('opensim-subject01', samples_per_cycle=70)
+    store = typestore()
+    writer = bags.open_writer(path)
+    cw = writer.add_connection(bags.WRENCH_TOPIC, bags.WRENCH_TYPE, typestore=store)
+    ct = writer.add_connection(bags.TWIST_TOPIC, bags.TWIST_TYPE, typestore=store)
+    for k in range(60):
+        ns = round(float(cycle.time[k]) * 1e9)
+        wrench, twist = bag_input_messages(Sample(ns, cycle.load[k], cycle.omega[k]), store)
+        if 40 <= k < 45:
+            wrench.header.frame_id = twist.header.frame_id = 'world'
+        writer.write(cw, ns, store.serialize_cdr(wrench, bags.WRENCH_TYPE))
+        if k not in (10, 11, 30):
+            writer.write(ct, ns, store.serialize_cdr(twist, bags.TWIST_TYPE))
+    writer.set_custom_data('hip_mehl.period_s', repr(cycle.period))
+    writer.close()
+    return path
+
+
+def test_a_bag_with_lost_and_foreign_samples_replays_sample_by_sample(tmp_path: Path) -> None:
+    bag = _lossy_bag(tmp_path / 'lossy')
+    s = replay(bag, out=tmp_path / 'r', overrides={'n_theta': 11, 'n_phi': 11}, progress=None)
+    assert (s.steps, s.solved, s.unpaired, s.foreign, s.unanswered) == (60, 52, 3, 5, 0)
+    assert '3 unpaired, 5 in another frame, 0 failed' in s.text()
+    states = [m for _, m in _messages(tmp_path / 'r', '/mehl/state')]
+    assert len(states) == 60
+    bad = sorted(
+        (stamp_ns(m.header.stamp), m.error.split(':')[0]) for m in states if not m.converged
+    )
+    times = [round(float(t) * 1e9) for t in make_cycle('opensim-subject01').time]
+    assert [ns for ns, _ in bad] == [times[k] for k in (10, 11, 30, 40, 41, 42, 43, 44)]
+    assert sum(why == 'unpaired wrench' for _, why in bad) == 3
+    # the recording holds every input message as it came
+    info = bags.info(tmp_path / 'r')
+    assert info['topics'][bags.TWIST_TOPIC]['count'] == 57
+    assert info['topics'][bags.WRENCH_TOPIC]['count'] == 60
+
+
+def test_a_gait_bag_with_lost_samples_is_refused_where_a_whole_cycle_is_needed(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from hip_mehl_ros.cli import main
+
+    bag = _lossy_bag(tmp_path / 'lossy')
+    assert main(['periodic', str(bag), '--grid', '9x9']) == 2
+    err = capsys.readouterr().err
+    assert '3 of 60 stamps unpaired, the first at' in err and err.count('\n') == 1
