@@ -50,6 +50,12 @@ Array = NDArray[np.float64]
 JOINT_ITERATIONS = 30
 """Updates of the joint loop before the step falls back to the nested algorithm; converged
 steps take 4-12 at 100 x 100 on the subject01 gait."""
+TOGGLING_NODES = 2
+"""At most this many nodes switching between film and contact from one update to the next
+count as toggling at their switch point (:func:`_joint_newton`)."""
+TOGGLING_UPDATES = 10
+"""Updates in a row that a joint loop which ran out of updates must have toggled, within
+``tol_p``, to be accepted instead of falling back to the nested algorithm."""
 REUSE_BELOW = 1e-2
 """Relative p_t change below which the last factorisation may be reused (chord step)."""
 REUSE_CONTRACTION = 0.5
@@ -104,6 +110,7 @@ def _joint_newton(
     st = prob.evaluate(p, n)
     F = prob.load(st) - N_ref
     change, last_change, settled = np.inf, np.inf, False
+    toggles: list[bool] = []
     Xn: Array | None = None  # J^-1 dR/dn of the last factorisation
     if factor is not None and factor.values.shape != grid.rows.shape:
         factor = None
@@ -145,8 +152,17 @@ def _joint_newton(
         else:
             return None
         last_change, change = change, relative_change(st_new.p_t, st.p_t) / lam
-        settled = bool(np.array_equal(st_new.film, st.film))
+        switched = int(np.count_nonzero(st_new.film != st.film))
+        settled = switched == 0
         hist.pressure.append(change)
         p, n, st = p_new, n_new, st_new
         F = prob.load(st) - N_ref
+        toggles.append(switched <= TOGGLING_NODES and change <= P.tol_p)
+    # the contact set has not settled because a node or two sit at the switch point and
+    # flip between film and contact at every update, while p_t (continuous there) and the
+    # load have converged: that is the answer, to the tolerance
+    if len(toggles) >= TOGGLING_UPDATES and all(toggles[-TOGGLING_UPDATES:]):
+        if float(np.linalg.norm(F)) / scale <= P.tol_N:
+            hist.load.append(float(np.linalg.norm(F)) / scale)
+            return Solution(p, n, st, hist, factor)
     return None
