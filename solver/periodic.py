@@ -251,7 +251,7 @@ def periodic(
     gait : Gait
         One cycle of loads and angular velocities (cup frame) and its sample spacing.
     tol : float
-        Converged when the wear of the last ``window`` cycles lies within ``tol`` of
+        Converged when the wear of the last ``window`` cycles spans at most ``tol`` of
         their mean (relative; :func:`settled`) and the residual is at most
         :data:`RESIDUAL_FACTOR` x ``tol``.
     max_cycles : int
@@ -377,12 +377,13 @@ def _next(it: Iteration, f: Array, y: SolverState, P: Parameters, depth: int) ->
 
 
 def settled(wear: list[float], window: int, tol: float) -> bool:
-    """Whether the last ``window`` cycles (after the first from rest) lie within ``tol`` of
-    their mean, relative."""
+    """Whether the last ``window`` cycles (after the first from rest) span at most ``tol``
+    of their mean, relative (so that a slow drift of a few tenths of a per cent per cycle
+    does not pass for a settled state)."""
     if len(wear) < window + 1:
         return False
     w = np.array(wear[-window:])
-    return bool(np.max(np.abs(w - w.mean())) <= tol * abs(w.mean()))
+    return bool(np.ptp(w) <= tol * abs(w.mean()))
 
 
 def _say(progress: Progress | None, line: str) -> None:

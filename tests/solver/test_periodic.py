@@ -77,6 +77,7 @@ def test_a_saved_iteration_resumes_bit_identically(scheme: str, tmp_path: Path) 
 def test_settled_asks_the_whole_window() -> None:
     assert settled([5.0, 1.0, 1.0005, 0.9995], 3, 1e-3)
     assert not settled([5.0, 1.0, 1.0005, 0.99], 3, 1e-3)
+    assert not settled([5.0, 1.0, 0.9992, 0.9984], 3, 1e-3)  # a drift of 0.08 % a cycle
     assert not settled([5.0, 1.0, 1.0], 3, 1e-3)  # the first cycle is not in a window
 
 
