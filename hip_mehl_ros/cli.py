@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import shutil
 import sys
 import tempfile
@@ -155,6 +156,13 @@ def build_parser() -> argparse.ArgumentParser:
         'skipping the samples it solved',
     )
     rp.add_argument('--start-state', **START_STATE)
+    rp.add_argument(
+        '--rate',
+        default=None,
+        metavar='X',
+        help='play the bag at X times its recorded speed (1: as recorded, to watch it live); '
+        'default: as fast as the node answers',
+    )
 
     nd = sub.add_parser('node', help='run the node alone, for live data')
     nd.add_argument('--grid', type=parse_grid, default=None, help=GRID_HELP)
@@ -320,6 +328,15 @@ def _run(args: argparse.Namespace) -> int:
             overrides['algorithm'] = args.algorithm
         if args.foxglove is not None:
             overrides['foxglove_port'] = args.foxglove
+        rate = None
+        if args.rate is not None:
+            try:
+                rate = float(args.rate)
+            except ValueError:
+                rate = math.nan
+            if not (math.isfinite(rate) and rate > 0):
+                msg = f'--rate {args.rate}: must be a positive number (1 is the recorded speed)'
+                raise HipMehlError(msg)
         if args.start_state is not None and args.resume is not None:
             msg = '--start-state and --resume: give one (a resume continues its own state)'
             raise HipMehlError(msg)
@@ -331,6 +348,7 @@ def _run(args: argparse.Namespace) -> int:
             progress=None if args.quiet else sys.stderr,
             resume=args.resume,
             start_state=args.start_state,
+            rate=rate,
         )
         print(summary.text())
         return 0 if summary.solved else 1

@@ -203,6 +203,32 @@ class Pending(NamedTuple):
     """``time.monotonic()`` when it was paired, s."""
 
 
+class Pace:
+    """The node's real-time factor: its recent step time over the stream's recent sample
+    period (the spacing of the stamps), each the mean of the last :data:`PACE_SAMPLES`
+    solved samples; above 1 the node falls behind a live stream."""
+
+    def __init__(self) -> None:
+        self.steps: deque[float] = deque(maxlen=PACE_SAMPLES)
+        self.periods: deque[float] = deque(maxlen=PACE_SAMPLES)
+        self.warned = False
+        """Whether the crossing above 1 has been logged (re-armed below 0.9)."""
+
+    def update(self, step_s: float, period_s: float) -> float:
+        """Add one solved sample (``period_s`` NaN for the first); the factor, NaN before
+        a period is known."""
+        self.steps.append(step_s)
+        if math.isfinite(period_s) and period_s > 0:
+            self.periods.append(period_s)
+        if not self.periods:
+            return math.nan
+        return (sum(self.steps) / len(self.steps)) / (sum(self.periods) / len(self.periods))
+
+
+PACE_SAMPLES = 70
+"""Samples the real-time factor averages over (one gait cycle at the paper's rate)."""
+
+
 class MehlNode(Node):
     """rclpy node around :class:`solver.Solver`; steps run on a worker thread of its own.
 
@@ -259,6 +285,7 @@ class MehlNode(Node):
         self.max_backlog_seen = 0
         """The longest queue of samples waiting for the solver so far."""
         self.last_lag = 0.0
+        self._pace = Pace()
         """How long the last solved sample waited for the solver, s."""
         self._inbox: deque[Pending] = deque()
         self._wake = threading.Condition()
@@ -645,6 +672,16 @@ class MehlNode(Node):
             )
             self.get_logger().warning(f'sample at {ns} ns: {note}')
         elapsed = time.perf_counter() - start
+        rtf = self._pace.update(elapsed, gap)
+        if rtf > 1.0 and not self._pace.warned:
+            self._pace.warned = True
+            self.get_logger().warning(
+                f'real_time_factor {rtf:.2f}: the last samples took {rtf:.2f} times the '
+                "stream's sample period to solve; the node falls behind and queues samples "
+                '(none is dropped up to max_backlog): a coarser grid or fewer substeps keeps up'
+            )
+        elif rtf < 0.9:
+            self._pace.warned = False
         period = float(self.get_parameter('cycle_period').value)
         annual = self._wear.update(ns / 1e9, result.wear_volume, period)
         self.annual_rate = annual
@@ -687,6 +724,7 @@ class MehlNode(Node):
                     'regime': 'full-film' if result.full_film else 'mixed',
                     'backlog': str(self.backlog),
                     'lag_s': f'{lag:.3f}',
+                    'real_time_factor': f'{rtf:.3f}',
                 },
             )
         )

@@ -7,6 +7,7 @@ than the window, no sample is dropped however slow the solver is.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 from typing import Any
 
@@ -16,6 +17,9 @@ from rclpy.node import Node
 
 from hip_mehl_ros import convert
 from hip_mehl_ros.node import STATE_TOPIC, reliable
+
+PACE_S = 0.002
+"""Period of the pacing timer of a replay at a rate, s."""
 
 
 class Answers:
@@ -65,9 +69,16 @@ class Player(Node):
         context: Any = None,
         window: int = 4,
         depth: int = 1000,
+        rate: float | None = None,
     ) -> None:
         super().__init__('hip_mehl_player', context=context)
         self.inputs = list(inputs)
+        self.rate = rate
+        """Play at this many times the recorded speed (None: as fast as the node answers)."""
+        self.behind_s = 0.0
+        """With ``rate``: the most a sample was published after its time, s (the node was
+        slower than the rate; the window held it back, nothing is dropped)."""
+        self._t0: float | None = None
         paired = [i for i, x in enumerate(self.inputs) if x.paired]
         self.expected = paired[-1] + 1 if paired else 0
         """Stamps the node answers: unpaired ones after the last pair have nothing to
@@ -80,6 +91,8 @@ class Player(Node):
         self._wrench = self.create_publisher(WrenchStamped, '/hip/wrench', reliable(depth))
         self._twist = self.create_publisher(TwistStamped, '/hip/twist', reliable(depth))
         self.create_subscription(State, STATE_TOPIC, self._on_state, reliable(depth))
+        if rate is not None:
+            self.create_timer(PACE_S, self.pump)
 
     @property
     def unanswered(self) -> int:
@@ -109,6 +122,16 @@ class Player(Node):
         while self.sent < len(self.inputs) and (
             self._in_flight() < self.window or self.sent >= self.expected
         ):
+            if self.rate is not None:
+                now = time.monotonic()
+                if self._t0 is None:
+                    self._t0 = now
+                due = self._t0 + (self.inputs[self.sent].stamp_ns - self.inputs[0].stamp_ns) / (
+                    1e9 * self.rate
+                )
+                if now < due:
+                    return
+                self.behind_s = max(self.behind_s, now - due)
             self._unpaired_sent += not self.inputs[self.sent].paired
             w, t = convert.recorded_input_messages(self.inputs[self.sent])
             if w is not None:

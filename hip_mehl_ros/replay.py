@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import shutil
 import sys
 import tempfile
@@ -26,6 +27,8 @@ from solver.reynolds import volume as wear_volume
 if TYPE_CHECKING:
     from hip_mehl_ros.player import Answers
 
+BEHIND_NOTE_S = 0.1
+"""A paced replay whose samples went out later than this says so."""
 DISCOVERY_TIMEOUT = 30.0
 DRAIN_TIMEOUT = 30.0
 
@@ -70,6 +73,10 @@ class ReplaySummary:
     """Unpaired stamps after the bag's last pair: no later pair forms to answer them."""
     time_scheme: str = 'euler'
     """``Parameters.time_scheme``."""
+    rate: float | None = None
+    """The replay's ``--rate`` (None: as fast as the node answers)."""
+    behind_s: float = 0.0
+    """With a rate: the most a sample was published after its time, s."""
 
     @property
     def solved(self) -> int:
@@ -106,8 +113,17 @@ class ReplaySummary:
                 f'{self.substeps} {_SCHEME_TEXT.get(self.time_scheme, self.time_scheme)} '
                 'step(s) each (the wear depends on it)',
                 f'wall time:          {self.wall_time:.1f} s '
-                f'({self.wall_time / max(self.steps, 1):.3f} s/step)',
+                f'({self.wall_time / max(self.steps, 1):.3f} s/step)'
+                + ('' if self.rate is None else f' at --rate {self.rate:g}'),
             ]
+            + (
+                [
+                    f'pace:               the node was slower than --rate {self.rate:g}: '
+                    f'samples went out up to {self.behind_s:.2f} s late (none was dropped)'
+                ]
+                if self.rate is not None and self.behind_s > BEHIND_NOTE_S
+                else []
+            )
         )
 
 
@@ -145,6 +161,7 @@ def replay(
     window: int = 4,
     resume: str | Path | None = None,
     start_state: str | Path | None = None,
+    rate: float | None = None,
 ) -> ReplaySummary:
     """Replay ``bag`` through a fresh node; returns the summary.
 
@@ -157,13 +174,19 @@ def replay(
     checkpoint goes on being written. ``start_state`` is a state saved by ``hip-mehl
     periodic --save-state``: the node starts from it (the walking state) instead of from
     rest, and every sample of the bag is played; the results bag keeps it, so that its
-    replay starts from it too.
+    replay starts from it too. ``rate`` plays the bag at that many times its recorded speed
+    (as ``ros2 bag play --rate``), e.g. to watch it live; without it the replay goes as
+    fast as the node answers. Pacing never drops a sample: where the node is slower than
+    the rate, the replay waits for it (:attr:`ReplaySummary.behind_s`).
     """
+    if rate is not None and not (math.isfinite(rate) and rate > 0):
+        msg = f'--rate {rate!r}: must be a positive number (1 is the recorded speed)'
+        raise HipMehlError(msg)
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
 
     from hip_mehl_ros.node import NODE_DEFAULTS, STATE_TOPIC, MehlNode
-    from hip_mehl_ros.player import Player
+    from hip_mehl_ros.player import PACE_S, Player
     from hip_mehl_ros.recorder import Recorder, recorded_topics
 
     bag = Path(bag)
@@ -217,7 +240,7 @@ def replay(
                 msg = f"{bag}: no sample after the checkpoint's last one ({last} ns)"
                 raise HipMehlError(msg)
         steps_before, wear_before = node.steps, _wear_volume(node)
-        player = Player(samples, context=context, window=window, depth=depth)
+        player = Player(samples, context=context, window=window, depth=depth, rate=rate)
         nodes.append(player)
         executor = SingleThreadedExecutor(context=context)
         for n in nodes:
@@ -233,7 +256,7 @@ def replay(
         reported = 0
         every = max(1, len(samples) // 20)
         while not player.done:
-            executor.spin_once(timeout_sec=0.2)
+            executor.spin_once(timeout_sec=0.2 if rate is None else PACE_S)
             check_interrupt()
             if progress is not None and player.answered - reported >= every:
                 reported = player.answered
@@ -256,7 +279,9 @@ def replay(
         )
         wall = time.perf_counter() - start
         summary = _summary(out, player.answers, node, samples, wall, wear_before)
-        summary = dataclasses.replace(summary, unanswered=player.unanswered)
+        summary = dataclasses.replace(
+            summary, unanswered=player.unanswered, rate=rate, behind_s=player.behind_s
+        )
         if start_state is not None:
             summary = dataclasses.replace(summary, start=f'the saved state {start_state}')
         fields = {k: (str(v) if isinstance(v, Path) else v) for k, v in summary.__dict__.items()}

@@ -496,3 +496,26 @@ def test_setting_an_undeclared_parameter_over_the_service_is_refused(context, sp
     assert not result.successful
     assert 'substep: not a node or solver parameter; did you mean substeps' in result.reason
     assert node.solver.parameters.substeps == DEFAULT_SETTING['substeps']
+
+
+def _real_time_factors(probe: Any) -> list[float]:
+    out = []
+    for m in probe.got['/diagnostics']:
+        values = {kv.key: kv.value for kv in m.status[0].values}
+        if 'real_time_factor' in values:
+            out.append(float(values['real_time_factor']))
+    return out
+
+
+@pytest.mark.parametrize(('spacing_s', 'above'), [(1e-6, True), (0.2, False)])
+def test_the_real_time_factor_says_whether_the_node_keeps_up(
+    setup, spacing_s: float, above: bool
+) -> None:
+    # stamps 1 us apart: no step solves that fast; 0.2 s apart: every step does
+    _, probe, spinner = setup
+    for k in range(6):
+        probe.send(10**9 + round(k * spacing_s * 1e9), LOAD, OMEGA)
+    spinner.until(lambda: len(_real_time_factors(probe)) >= 6)
+    factors = _real_time_factors(probe)
+    assert np.isnan(factors[0])  # no period before the second sample
+    assert all((f > 1.0) == above for f in factors[1:])

@@ -285,3 +285,30 @@ def test_a_gait_bag_with_lost_samples_is_refused_where_a_whole_cycle_is_needed(
     assert main(['periodic', str(bag), '--grid', '9x9']) == 2
     err = capsys.readouterr().err
     assert '3 of 60 stamps unpaired, the first at' in err and err.count('\n') == 1
+
+
+def test_a_replay_at_rate_1_takes_the_bags_time_and_answers_every_sample(
+    short_bag: Path, tmp_path: Path
+) -> None:
+    import time
+
+    stamps = [x.stamp_ns for x in bags.read_samples(short_bag)]
+    duration = (stamps[-1] - stamps[0]) / 1e9
+    t0 = time.monotonic()
+    s = replay(
+        short_bag, out=tmp_path / 'r', overrides={'n_theta': 9, 'n_phi': 9}, progress=None, rate=1.0
+    )
+    assert time.monotonic() - t0 >= duration
+    assert s.steps == s.solved == 12 and s.rate == 1.0
+    assert 'at --rate 1' in s.text()
+
+
+@pytest.mark.parametrize('rate', ['0', '-2', 'fast', 'nan'])
+def test_a_bad_rate_is_one_line_and_exit_2(
+    short_bag: Path, rate: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from hip_mehl_ros.cli import main
+
+    assert main(['replay', str(short_bag), '--rate', rate]) == 2
+    err = capsys.readouterr().err
+    assert f'--rate {rate}: must be a positive number' in err and err.count('\n') == 1
