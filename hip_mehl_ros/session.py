@@ -12,6 +12,12 @@ from typing import Any
 from hip_mehl_ros.env import ensure_ros_environment
 
 
+ROS_ARGUMENTS: list[str] = []
+"""``--ros-args ...`` of a ``ros2 run`` start (:mod:`hip_mehl_ros.ros_run`): parameters
+(``-p name:=value``, given to the node as overrides, checked by name like ``--param``),
+remappings and the namespace, passed to ``rclpy.init``."""
+
+
 @contextmanager
 def ros_session() -> Iterator[tuple[Any, list[Any]]]:
     """``(context, nodes)``: a fresh initialised context, and a list to add nodes to.
@@ -26,7 +32,8 @@ def ros_session() -> Iterator[tuple[Any, list[Any]]]:
     from rclpy.signals import SignalHandlerOptions
 
     context = rclpy.Context()
-    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    args = ['hip-mehl', *ROS_ARGUMENTS] if ROS_ARGUMENTS else None
+    rclpy.init(context=context, args=args, signal_handler_options=SignalHandlerOptions.NO)
     nodes: list[Any] = []
     try:
         yield context, nodes
