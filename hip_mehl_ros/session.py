@@ -11,7 +11,6 @@ from typing import Any
 
 from hip_mehl_ros.env import ensure_ros_environment
 
-
 ROS_ARGUMENTS: list[str] = []
 """``--ros-args ...`` of a ``ros2 run`` start (:mod:`hip_mehl_ros.ros_run`): parameters
 (``-p name:=value``, given to the node as overrides, checked by name like ``--param``),
