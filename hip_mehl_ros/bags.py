@@ -370,6 +370,9 @@ def read_results(path: str | Path, fields: bool = False) -> dict[str, Any]:
         'iterations': np.array([s.iterations for s in states], dtype=np.int64),
         'step_time': np.array([s.step_time for s in states]),
         'wear_volume': np.array([wear[k].volume if k in wear else nan for k in stamps]),
+        'wear_increment': np.array(
+            [wear[k].volume_increment if k in wear else nan for k in stamps]
+        ),
         'annual_rate': np.array([wear[k].annual_rate if k in wear else nan for k in stamps]),
         'max_depth': np.array([wear[k].max_depth if k in wear else nan for k in stamps]),
     }

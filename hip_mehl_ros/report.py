@@ -1,14 +1,24 @@
 """``hip-mehl report RESULTS``: figures of a results bag (PNG, matplotlib) and one HTML page.
 
-Figures, in physical units:
+Figures, in physical units (the paper's figure numbers in brackets):
 
 - ``inputs.png``: the load magnitude and the angular velocity over the run;
-- ``cycle.png``: p_max and h_min over the run (the paper's Fig. 15), the regime of each
-  step, and the accumulated wear volume (Fig. 20);
+- ``eccentricity.png``: the components of the eccentricity n and |n| over the run, the
+  node's first output (Fig. 10);
+- ``cycle.png``: p_max over the run (Fig. 15); h_min beside the share of the nodes in
+  contact (h_min sits at Delta_b through a run from rest, the contact area says more); the
+  accumulated wear volume (Fig. 20);
 - ``fields.png``: total pressure and film thickness on the (theta, phi) grid at the step of
   the highest p_max, with the contact zone outlined (Figs. 11-14);
-- ``wear.png``: the linear wear of the cup at the end of the run, with the track of the
-  p_max node over the run (Figs. 18-19).
+- ``pressures.png``: the fluid pressure and the contact pressure apart, at the highest
+  p_max and at a full-film instant when the run has one (Figs. 11-13, 16);
+- ``cuts.png``: theta and phi cuts of the pressure (fluid, contact, total) and of the film
+  through the peak (Fig. 14);
+- ``instants.png``: total pressure and linear wear at four instants of the run (Fig. 17);
+- ``cup3d.png``: the worn cup in 3-D with the track of the p_max node (Fig. 18);
+- ``wear.png``: the linear wear on the (theta, phi) map with the same track (Fig. 19);
+- ``cycles.png`` (a run of two or more gait cycles): the wear of each cycle as bars, with
+  the annual rate of the first cycle (the paper's rule) and of the last.
 
 ``index.html`` shows them with the run's parameters and summary numbers; it references the
 PNGs beside it, so the directory is the report.
@@ -26,7 +36,36 @@ import numpy as np
 from hip_mehl_ros import bags
 from hip_mehl_ros.errors import HipMehlError
 
-FIGURES = ('inputs', 'cycle', 'fields', 'wear')
+FIGURES = (
+    'inputs',
+    'eccentricity',
+    'cycle',
+    'fields',
+    'pressures',
+    'cuts',
+    'instants',
+    'cup3d',
+    'wear',
+)
+"""The figures of every report; ``cycles`` joins them for a run of two or more cycles."""
+CAPTIONS = {
+    'inputs': 'Inputs: load magnitude and angular velocity of the head (cup frame).',
+    'eccentricity': 'Eccentricity n of the head (components and |n|; Fig. 10 of the paper).',
+    'cycle': 'Peak pressure (Fig. 15), minimum film with the share of nodes in contact, and '
+    'the accumulated wear volume (Fig. 20).',
+    'fields': 'Total pressure and film at the highest p_max; white: the contact zone '
+    '(Figs. 11-14).',
+    'pressures': 'Fluid pressure p and contact pressure p_c apart, at the highest p_max and '
+    'at a full-film instant when there is one (Figs. 11-13, 16).',
+    'cuts': 'Cuts through the peak at constant phi and at constant theta: pressures and '
+    'film (Fig. 14).',
+    'instants': 'Total pressure and linear wear at four instants of the run (Fig. 17).',
+    'cup3d': 'The worn cup in 3-D (colour: linear wear) with the track of the p_max node '
+    '(Fig. 18).',
+    'wear': 'Linear wear on the (theta, phi) map with the track of the p_max node (Fig. 19).',
+    'cycles': 'Wear of each gait cycle, with the annual rates of the first cycle (the '
+    "paper's rule, x 1e6 cycles/year) and of the last (continuous walking).",
+}
 FULL_FILM = 0
 """``State.REGIME_FULL_FILM``."""
 
@@ -63,9 +102,201 @@ def report(results: str | Path, out: str | Path | None = None) -> Path:
     k = int(np.nanargmax(np.where(ok, d['p_max'], np.nan)))
     _fields(plt, d, k, t[k], out / 'fields.png')
     _wear(plt, d, ok, out / 'wear.png')
+    _eccentricity(plt, t, d, ok, out / 'eccentricity.png')
+    full = np.flatnonzero(ok & (d['regime'] == FULL_FILM))
+    _pressures(plt, d, k, int(full[np.argmax(d['p_max'][full])]) if full.size else None, t, out)
+    _cuts(plt, d, k, t[k], out / 'cuts.png')
+    _instants(plt, d, ok, t, out / 'instants.png')
+    _cup3d(plt, d, ok, out / 'cup3d.png')
+    figures = list(FIGURES)
+    period = _period(results)
+    if period is not None and _cycle_wear(d, t, period).size >= 2:
+        _cycles(plt, _cycle_wear(d, t, period), out / 'cycles.png')
+        figures.append('cycles')
     page = out / 'index.html'
-    page.write_text(_html(results, d, ok, k, t))
+    page.write_text(_html(results, d, ok, k, t, figures))
     return page
+
+
+def _period(results: Path) -> float | None:
+    """The gait period of a results bag: the node's recorded ``cycle_period``, s."""
+    config = json.loads(bags.custom_data(results).get('hip_mehl.config', '{}'))
+    value = config.get('node', {}).get('cycle_period')
+    return float(value) if value else None
+
+
+def _cycle_wear(d: dict[str, Any], t: np.ndarray, period: float) -> np.ndarray:
+    """Wear volume of each whole gait cycle of the run, m^3: the sum of the steps'
+    increments over the samples within it (stamps from the first one)."""
+    inc = np.nan_to_num(d['wear_increment'], nan=0.0)
+    dt = float(np.median(np.diff(t))) if t.size > 1 else period
+    whole = int(np.floor((t[-1] + dt) / period + 1e-9))
+    cycle = np.floor((t + dt / 2) / period).astype(int)
+    return np.array([inc[cycle == c].sum() for c in range(whole)])
+
+
+def _eccentricity(plt: Any, t: np.ndarray, d: dict[str, Any], ok: np.ndarray, path: Path) -> None:
+    fig, a = plt.subplots(figsize=(7, 3.6), constrained_layout=True)
+    n = d['eccentricity']
+    for i, c in enumerate('xyz'):
+        a.plot(t[ok], n[ok, i], label=f'n_{c}')
+    a.plot(t[ok], np.linalg.norm(n[ok], axis=1), 'k', lw=1.6, label='|n|')
+    a.axhline(1.0, color='grey', lw=0.6, ls=':')
+    a.set_xlabel('time (s)')
+    a.set_ylabel('eccentricity n = e / c (-), cup frame')
+    a.set_title('eccentricity of the head (|n| > 1: the cup deforms)')
+    a.legend(fontsize=8, ncol=4)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def _map(fig: Any, ax: Any, d: dict[str, Any], field: np.ndarray, label: str, cmap: str) -> None:
+    th, ph = np.degrees(d['theta']), np.degrees(d['phi'])
+    m = ax.pcolormesh(ph, th, field, shading='gouraud', cmap=cmap)
+    fig.colorbar(m, ax=ax, label=label)
+    ax.set_xlabel('phi (deg)')
+    ax.set_ylabel('theta (deg)')
+    ax.set_aspect('equal')
+
+
+def _pressures(
+    plt: Any, d: dict[str, Any], k: int, full: int | None, t: np.ndarray, out: Path
+) -> None:
+    rows = [(k, 'highest p_max')] + ([(full, 'full film')] if full is not None else [])
+    fig, axes = plt.subplots(
+        len(rows), 2, figsize=(10, 4.0 * len(rows)), squeeze=False, constrained_layout=True
+    )
+    for (i, what), (a, b) in zip(rows, axes, strict=True):
+        _map(fig, a, d, d['pressure'][i] / 1e6, 'fluid pressure p (MPa)', 'inferno')
+        _map(fig, b, d, d['contact_pressure'][i] / 1e6, 'contact pressure p_c (MPa)', 'cividis')
+        a.set_title(f'{what}, t = {t[i]:.3f} s: fluid')
+        b.set_title(f'{what}: contact (0 in a full film)')
+    if full is None:
+        axes[0, 0].annotate(
+            'no full-film instant in this run',
+            (0.02, 0.02),
+            xycoords='axes fraction',
+            fontsize=8,
+            color='w',
+        )
+    fig.savefig(out / 'pressures.png', dpi=100)
+    plt.close(fig)
+
+
+def _cuts(plt: Any, d: dict[str, Any], k: int, tk: float, path: Path) -> None:
+    th, ph = np.degrees(d['theta']), np.degrees(d['phi'])
+    p, pc, h = d['pressure'][k], d['contact_pressure'][k], d['film_thickness'][k]
+    i, j = np.unravel_index(int(np.nanargmax(p + pc)), p.shape)
+    fig, axes = plt.subplots(2, 2, figsize=(10, 6.4), sharex='col', constrained_layout=True)
+    for col, (x, sel, name) in enumerate(
+        (
+            (th, (slice(None), j), f'phi = {ph[j]:.1f} deg'),
+            (ph, (i, slice(None)), f'theta = {th[i]:.1f} deg'),
+        )
+    ):
+        a, b = axes[0, col], axes[1, col]
+        a.plot(x, (p + pc)[sel] / 1e6, 'k', label='total p + p_c')
+        a.plot(x, p[sel] / 1e6, 'C3', label='fluid p')
+        a.plot(x, pc[sel] / 1e6, 'C0', label='contact p_c')
+        a.set_ylabel('pressure (MPa)')
+        a.set_title(f'cut at {name} through the peak (t = {tk:.3f} s)', fontsize=9)
+        a.legend(fontsize=8)
+        b.semilogy(x, h[sel] * 1e9, 'C2')
+        b.set_ylabel('film h (nm)')
+        b.set_xlabel(('theta' if col == 0 else 'phi') + ' (deg)')
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def _instants(plt: Any, d: dict[str, Any], ok: np.ndarray, t: np.ndarray, path: Path) -> None:
+    steps = np.flatnonzero(ok)
+    picks = steps[np.unique(np.linspace(0, steps.size - 1, 4).round().astype(int))]
+    fig, axes = plt.subplots(
+        2, len(picks), figsize=(3.3 * len(picks), 6.2), squeeze=False, constrained_layout=True
+    )
+    for col, i in enumerate(picks):
+        _map(
+            fig,
+            axes[0, col],
+            d,
+            (d['pressure'][i] + d['contact_pressure'][i]) / 1e6,
+            'p + p_c (MPa)',
+            'inferno',
+        )
+        _map(fig, axes[1, col], d, d['wear_depth'][i] * 1e9, 'u_w (nm)', 'magma')
+        axes[0, col].set_title(f't = {t[i]:.3f} s', fontsize=9)
+    fig.suptitle('total pressure (top) and linear wear (bottom) at four instants')
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def _cup3d(plt: Any, d: dict[str, Any], ok: np.ndarray, path: Path) -> None:
+    from matplotlib import cm
+    from matplotlib.colors import Normalize
+
+    th, ph = np.meshgrid(d['theta'], d['phi'], indexing='ij')
+    x, y, z = np.sin(th) * np.cos(ph), np.sin(th) * np.sin(ph), np.cos(th)
+    last = int(np.flatnonzero(ok)[-1])
+    u = np.nan_to_num(d['wear_depth'][last]) * 1e9
+    norm = Normalize(vmin=0.0, vmax=max(float(u.max()), 1e-30))
+    fig = plt.figure(figsize=(7, 5.6), constrained_layout=True)
+    ax = fig.add_subplot(projection='3d')
+    ax.plot_surface(
+        x,
+        y,
+        z,
+        facecolors=cm.magma(norm(u)),
+        rstride=1,
+        cstride=1,
+        linewidth=0,
+        antialiased=False,
+        shade=False,
+    )
+    p_t = d['pressure'] + d['contact_pressure']
+    track = [np.unravel_index(int(np.nanargmax(p_t[i])), p_t[i].shape) for i in np.flatnonzero(ok)]
+    r = 1.01
+    ax.plot(
+        [r * x[i, j] for i, j in track],
+        [r * y[i, j] for i, j in track],
+        [r * z[i, j] for i, j in track],
+        'c.-',
+        lw=0.8,
+        ms=3,
+        label='p_max node',
+    )
+    fig.colorbar(
+        cm.ScalarMappable(norm=norm, cmap='magma'), ax=ax, shrink=0.7, label='linear wear u_w (nm)'
+    )
+    ax.set_box_aspect((1, 1, 1))
+    ax.set_xlabel('x (cup frame)')
+    ax.set_ylabel('y')
+    ax.set_zlabel('z (cup axis)')
+    ax.set_title('worn cup, unit sphere (cup frame) with the p_max track')
+    ax.legend(fontsize=8)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def _cycles(plt: Any, wear: np.ndarray, path: Path) -> None:
+    from solver import annual_wear_rate
+
+    fig, a = plt.subplots(figsize=(7, 3.8), constrained_layout=True)
+    k = np.arange(1, wear.size + 1)
+    a.bar(k, wear * 1e9, color='C1')
+    a.set_xlabel('gait cycle')
+    a.set_ylabel('wear of the cycle (mm^3)')
+    b = a.twinx()
+    b.set_ylim(annual_wear_rate(a.get_ylim()[0] * 1e-9), annual_wear_rate(a.get_ylim()[1] * 1e-9))
+    b.set_ylabel('x 1e6 cycles/year (mm^3/year)')
+    first, last = annual_wear_rate(wear[0]), annual_wear_rate(wear[-1])
+    a.axhline(wear[0] * 1e9, color='k', ls='--', lw=0.8)
+    a.axhline(wear[-1] * 1e9, color='C0', ls=':', lw=0.8)
+    a.set_title(
+        f"first cycle (the paper's rule): {first:.2f} mm^3/year; last: {last:.2f} mm^3/year",
+        fontsize=9,
+    )
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
 
 
 def _inputs(plt: Any, t: np.ndarray, d: dict[str, Any], path: Path) -> None:
@@ -93,7 +324,13 @@ def _cycle(plt: Any, t: np.ndarray, d: dict[str, Any], ok: np.ndarray, path: Pat
     b.semilogy(t[full], d['h_min'][full] * 1e9, 'o', ms=3, color='C2', label='full film')
     b.set_ylabel('h_min (nm)')
     if np.any(full):
-        b.legend(fontsize=8)
+        b.legend(fontsize=8, loc='upper left')
+    if 'contact_pressure' in d:
+        share = np.mean(d['contact_pressure'].reshape(len(t), -1) > 0, axis=1) * 100
+        b2 = b.twinx()
+        b2.plot(t[ok], share[ok], color='C4', lw=1.0)
+        b2.set_ylabel('nodes in contact (%)', color='C4')
+        b2.set_ylim(bottom=0)
     c.plot(t, d['wear_volume'] * 1e9, color='C1')
     c.set_ylabel('wear volume (mm^3)')
     c.set_xlabel('time (s)')
@@ -157,7 +394,14 @@ def _wear(plt: Any, d: dict[str, Any], ok: np.ndarray, path: Path) -> None:
     plt.close(fig)
 
 
-def _html(results: Path, d: dict[str, Any], ok: np.ndarray, k: int, t: np.ndarray) -> str:
+def _html(
+    results: Path,
+    d: dict[str, Any],
+    ok: np.ndarray,
+    k: int,
+    t: np.ndarray,
+    figures: list[str],
+) -> str:
     custom = bags.custom_data(results)
     config = json.loads(custom.get('hip_mehl.config', '{}'))
     solver = config.get('solver', {})
@@ -174,14 +418,19 @@ def _html(results: Path, d: dict[str, Any], ok: np.ndarray, k: int, t: np.ndarra
     table = lambda pairs: '\n'.join(
         f'<tr><th>{cell(a)}</th><td>{cell(b)}</td></tr>' for a, b in pairs
     )
-    figures = '\n'.join(f'<p><img src="{f}.png" alt="{f}"></p>' for f in FIGURES)
+    shown = '\n'.join(
+        f'<figure id="{f}"><img src="{f}.png" alt="{cell(CAPTIONS[f])}">'
+        f'<figcaption>Figure {i}. {cell(CAPTIONS[f])}</figcaption></figure>'
+        for i, f in enumerate(figures, start=1)
+    )
     return f"""<!doctype html>
 <html><head><meta charset="utf-8"><title>hip-mehl report: {cell(results.name)}</title>
 <style>body{{font-family:sans-serif;max-width:1050px;margin:auto}}
-th{{text-align:left;padding-right:1em}} img{{max-width:100%}}</style></head><body>
+th{{text-align:left;padding-right:1em}} img{{max-width:100%}}
+figcaption{{font-size:90%;color:#333;margin-bottom:1.5em}}</style></head><body>
 <h1>hip-mehl report: {cell(results.name)}</h1>
 <h2>Summary</h2><table>{table(rows)}</table>
-{figures}
+{shown}
 <h2>Solver parameters</h2><table>{table(sorted(solver.items()))}</table>
 <h2>Provenance</h2><table>{table(sorted(prov.items()))}</table>
 </body></html>

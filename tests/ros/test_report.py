@@ -43,7 +43,7 @@ def test_the_report_writes_every_figure_and_the_page_shows_them(
     text = page.read_text()
     for name in FIGURES:
         w, h = _png_size(tmp_path / 'report' / f'{name}.png')
-        assert w >= 500 and h >= 400, name
+        assert w >= 500 and h >= 300, name
         assert f'src="{name}.png"' in text
     assert 'grid_grading' in text and 'highest p_max' in text
 
@@ -81,3 +81,89 @@ def test_study_clearance_prints_the_trends_and_writes_figs_21_22(
         assert _png_size(tmp_path / name)[0] >= 500
     assert main(['study', 'clearance', '--grid', '20']) == 2
     assert 'need an odd grid' in capsys.readouterr().err
+
+
+@pytest.fixture(scope='module')
+def cycles_results(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """Three gait cycles at 20 samples per cycle on 9 x 9 nodes, from rest."""
+    cycle = make_cycle('opensim-subject01', samples_per_cycle=20, cycles=3)
+    bag = bags.write_input_bag(cycle, tmp_path_factory.mktemp('bags') / 'three')
+    out = tmp_path_factory.mktemp('results') / 'three'
+    summary = replay(bag, out=out, overrides={'n_theta': 9, 'n_phi': 9}, progress=None)
+    assert summary.failed == 0
+    return out
+
+
+def _render(page: Path, tmp_path: Path) -> None:
+    """Open the page in headless Chromium when it is installed (a screenshot with every
+    image loaded); parse it otherwise."""
+    import shutil
+    import subprocess
+    from html.parser import HTMLParser
+
+    class Images(HTMLParser):
+        def __init__(self) -> None:
+            super().__init__()
+            self.src: list[str] = []
+
+        def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+            if tag == 'img':
+                self.src.append(str(dict(attrs)['src']))
+
+    parser = Images()
+    parser.feed(page.read_text())
+    assert parser.src and all((page.parent / s).is_file() for s in parser.src)
+    chromium = shutil.which('chromium')
+    if chromium is None:
+        return
+    shot = tmp_path / 'page.png'
+    subprocess.run(
+        [
+            chromium,
+            '--headless',
+            '--no-sandbox',
+            '--disable-gpu',
+            '--disable-background-networking',
+            '--disable-component-update',
+            '--disable-sync',
+            '--no-first-run',
+            f'--user-data-dir={tmp_path / "chromium"}',
+            f'--screenshot={shot}',
+            '--window-size=1100,3000',
+            page.resolve().as_uri(),
+        ],
+        check=True,
+        capture_output=True,
+        timeout=120,
+    )
+    w, h = _png_size(shot)
+    assert (w, h) == (1100, 3000)
+
+
+def test_a_run_of_cycles_gets_every_figure_and_the_cycle_bars(
+    cycles_results: Path, graded_results: Path, tmp_path: Path
+) -> None:
+    from hip_mehl_ros.report import CAPTIONS
+
+    for results, figures in ((graded_results, FIGURES), (cycles_results, (*FIGURES, 'cycles'))):
+        out = tmp_path / results.name
+        page = report(results, out)
+        text = page.read_text()
+        for name in figures:
+            w, h = _png_size(out / f'{name}.png')
+            assert w >= 500 and h >= 300, name
+            assert f'src="{name}.png"' in text and CAPTIONS[name].split(' ')[0] in text
+        assert ('cycles.png' in text) == (results is cycles_results)
+        _render(page, tmp_path / f'render-{results.name}')
+
+
+def test_the_cycle_bars_are_the_wear_of_each_cycle(cycles_results: Path) -> None:
+    from hip_mehl_ros.report import _cycle_wear, _period
+
+    d = bags.read_results(cycles_results)
+    period = _period(cycles_results)
+    assert period is not None
+    wear = _cycle_wear(d, d['t'] - d['t'][0], period)
+    assert wear.size == 3
+    assert wear.sum() == pytest.approx(np.nanmax(d['wear_volume']), rel=1e-9)
+    assert wear[0] > wear[1] > 0  # from rest, the first cycle wears most
