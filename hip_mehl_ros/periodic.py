@@ -22,6 +22,9 @@ from solver.gait.cycle import BODY_WEIGHT_SUBJECT01
 from solver.periodic import PeriodicState, periodic
 
 
+SCHEME_TEXT = {'euler': 'backward-Euler', 'bdf2': 'BDF2'}
+
+
 @dataclass(frozen=True)
 class PeriodicReport:
     """What ``hip-mehl periodic`` found for one bag and setting."""
@@ -63,8 +66,8 @@ class PeriodicReport:
         return '\n'.join(
             [
                 f'bag:                {self.bag}',
-                f'setting:            {P.grid_description}, {P.substeps} {P.time_scheme} '
-                'step(s) per sample',
+                f'setting:            {P.grid_description}, {P.substeps} '
+                f'{SCHEME_TEXT[P.time_scheme]} step(s) per sample',
                 f'periodic wear:      {self.rate:.4g} mm^3/year (eq. (44); noise +- '
                 f'{annual_wear_rate(f.noise):.2g} over the last {f.window} cycles)',
                 f'first from rest:    {annual_wear_rate(f.wear[0]):.4g} mm^3/year',
