@@ -21,7 +21,6 @@ from solver import Parameters, SolverState, annual_wear_rate
 from solver.gait.cycle import BODY_WEIGHT_SUBJECT01
 from solver.periodic import PeriodicState, periodic
 
-
 SCHEME_TEXT = {'euler': 'backward-Euler', 'bdf2': 'BDF2'}
 
 
