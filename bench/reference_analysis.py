@@ -57,9 +57,20 @@ def _scalar(series: list[float], h: tuple[float, float, float]) -> dict[str, Any
     return {'values': list(e.values), 'order': e.order, 'value': e.value, 'error': e.error}
 
 
-def _combined(space: Extrapolation, time: Extrapolation) -> tuple[float, float]:
-    """The reference value and its error bar from a space and a time extrapolation."""
-    return space.value + (time.value - time.values[-1]), space.error + time.error
+def _combined(
+    space: Extrapolation, time: Extrapolation, at: int = -1
+) -> tuple[float, float]:
+    """The reference value and its error bar from a space and a time extrapolation: the
+    space limit plus the time correction from the time level ``at`` (the one whose steps
+    per sample the space series has) to the time limit."""
+    return space.value + (time.value - time.values[at]), space.error + time.error
+
+
+def _matching(SPACE: tuple[Level, ...], TIME: tuple[Level, ...]) -> int:
+    """The index of the time level with the space series' steps per sample."""
+    k = {lv.substeps for lv in SPACE}
+    assert len(k) == 1, SPACE
+    return [lv.substeps for lv in TIME].index(k.pop())
 
 
 def _per_step(
@@ -67,6 +78,7 @@ def _per_step(
     time: list[np.ndarray],
     h_s: tuple[float, float, float],
     h_t: tuple[float, float, float],
+    at: int = -1,
 ) -> dict[str, Any]:
     """Per-sample arrays (70,) or (70, 3): the reference value is the finest level's (finest
     in space and time), its error bar the distance to the elementwise extrapolation (plus
@@ -81,7 +93,7 @@ def _per_step(
         s = richardson(a, b, c, h_s)
         a, b, c = (float(x[idx]) for x in time)
         t = richardson(a, b, c, h_t)
-        extrapolated, bar = _combined(s, t)
+        extrapolated, bar = _combined(s, t, at)
         value[idx] = float(space[-1][idx])
         error[idx] = abs(extrapolated - value[idx]) + bar
         p_s[idx], p_t[idx] = s.order, t.order
@@ -143,7 +155,8 @@ def analyse(source: str) -> str:
             wear_t = [r.cycle_wear[0] if which == 'first' else r.periodic_wear for r in tm]
             s = richardson(wear[0], wear[1], wear[2], h_s)
             t = richardson(wear_t[0], wear_t[1], wear_t[2], h_t)
-            value, error = _combined(s, t)
+            at = _matching(SPACE, TIME)
+            value, error = _combined(s, t, at)
             entry['wear'] = {
                 'space': _scalar(wear, h_s),
                 'time': _scalar(wear_t, h_t),
@@ -154,7 +167,7 @@ def analyse(source: str) -> str:
             cycles_t = [_cycle(r, 'first' if which == 'first' else 'latest') for r in tm]
             for key in ('n', *PER_STEP):
                 entry[key] = _per_step(
-                    [c[key] for c in cycles_s], [c[key] for c in cycles_t], h_s, h_t
+                    [c[key] for c in cycles_s], [c[key] for c in cycles_t], h_s, h_t, at
                 )
             names = '/'.join(lv.name for lv in SPACE)
             lines.append(

@@ -237,7 +237,9 @@ class MehlNode(Node):
     ``checkpoint`` parameter the node continues from that file if it exists, and writes it
     every ``checkpoint_every`` steps and when it stops. With ``hold=True`` it takes and
     queues samples but solves none until :meth:`wait_for_subscribers` (or :meth:`release`),
-    so that a recorder in another process has every answer.
+    so that a recorder in another process has every answer. With ``live=False`` (a replay,
+    which plays as fast as the node answers or paces itself) the node does not log when its
+    real-time factor passes 1; ``/diagnostics`` carries the factor all the same.
     """
 
     def __init__(
@@ -247,6 +249,7 @@ class MehlNode(Node):
         parameter_overrides: list[Any] | None = None,
         name: str = 'hip_mehl',
         hold: bool = False,
+        live: bool = True,
     ) -> None:
         super().__init__(name, context=context, parameter_overrides=parameter_overrides or [])
         # overrides (and --ros-args -p) of names the node does not declare would be dropped
@@ -286,6 +289,8 @@ class MehlNode(Node):
         """The longest queue of samples waiting for the solver so far."""
         self.last_lag = 0.0
         self._pace = Pace()
+        self._live = live
+        """Whether the node serves a live stream (a replay paces itself and says so)."""
         """How long the last solved sample waited for the solver, s."""
         self._inbox: deque[Pending] = deque()
         self._wake = threading.Condition()
@@ -673,7 +678,7 @@ class MehlNode(Node):
             self.get_logger().warning(f'sample at {ns} ns: {note}')
         elapsed = time.perf_counter() - start
         rtf = self._pace.update(elapsed, gap)
-        if rtf > 1.0 and not self._pace.warned:
+        if rtf > 1.0 and not self._pace.warned and self._live:
             self._pace.warned = True
             self.get_logger().warning(
                 f'real_time_factor {rtf:.2f}: the last samples took {rtf:.2f} times the '

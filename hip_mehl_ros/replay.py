@@ -224,7 +224,7 @@ def replay(
         params['checkpoint'] = shutil.copy(bag / INITIAL_STATE, scratch.name)
     with scratch, ros_session() as (context, nodes):
         overrides_ = [Parameter(k, value=v) for k, v in params.items()]
-        node = MehlNode(context=context, parameter_overrides=overrides_)
+        node = MehlNode(context=context, parameter_overrides=overrides_, live=False)
         nodes.append(node)
         depth = int(node.get_parameter('qos_depth').value)
         topics = recorded_topics(depth)
