@@ -29,7 +29,7 @@ class BridgeReport(NamedTuple):
 
 def parse_lines(lines: Iterable[str], source: str = '<stdin>') -> Iterator[convert.Sample | str]:
     """Samples of a stream, and for each malformed line a message naming its number."""
-    last_t = -math.inf
+    last_ns = -1
     for number, line in enumerate(lines, start=1):
         text = line.strip()
         if not text or text.startswith('#'):
@@ -45,14 +45,18 @@ def parse_lines(lines: Iterable[str], source: str = '<stdin>') -> Iterator[conve
             if not all(math.isfinite(v) for v in values):
                 msg = 'non-finite value'
                 raise ValueError(msg)
-            if values[0] <= last_t:
-                msg = f't = {values[0]:g} s does not increase (previous {last_t:g} s)'
+            if values[0] < 0:
+                msg = f't = {values[0]:g} s is before the stream began (t >= 0; --epoch shifts it)'
+                raise ValueError(msg)
+            ns = round(values[0] * 1e9)
+            if ns <= last_ns:  # on the stamps' nanosecond clock
+                msg = f't = {values[0]:g} s does not increase (previous {last_ns / 1e9:g} s)'
                 raise ValueError(msg)
         except ValueError as exc:
             yield f'{source}:{number}: malformed line skipped ({exc}): {text[:60]!r}'
             continue
-        last_t = values[0]
-        yield convert.Sample(round(values[0] * 1e9), np.array(values[1:4]), np.array(values[4:7]))
+        last_ns = ns
+        yield convert.Sample(ns, np.array(values[1:4]), np.array(values[4:7]))
 
 
 def _is_number(s: str) -> bool:
