@@ -57,9 +57,7 @@ def _scalar(series: list[float], h: tuple[float, float, float]) -> dict[str, Any
     return {'values': list(e.values), 'order': e.order, 'value': e.value, 'error': e.error}
 
 
-def _combined(
-    space: Extrapolation, time: Extrapolation, at: int = -1
-) -> tuple[float, float]:
+def _combined(space: Extrapolation, time: Extrapolation, at: int = -1) -> tuple[float, float]:
     """The reference value and its error bar from a space and a time extrapolation: the
     space limit plus the time correction from the time level ``at`` (the one whose steps
     per sample the space series has) to the time limit."""
