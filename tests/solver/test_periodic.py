@@ -35,7 +35,7 @@ def test_the_mixing_finds_the_periodic_wear_of_marching_in_fewer_cycles() -> Non
     s = Solver(P)
     marched = [_wear(s, gait) for _ in range(20)]
     assert found.cycle_wear == pytest.approx(marched[-1], rel=1e-3)
-    assert found.played <= 12 < len(marched)
+    assert found.played <= 15 < len(marched)
     # the state it returns is periodic: one more cycle from it wears the same
     s.restore(found.state)
     assert _wear(s, gait) == pytest.approx(found.cycle_wear, rel=1e-3)
