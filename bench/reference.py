@@ -104,7 +104,7 @@ class Level(NamedTuple):
         return cls(n, k, 'bdf2' if sep == 'b' else 'euler')
 
 
-TIGHT = {'tol_N': 1e-4, 'tol_p': 1e-6}
+TIGHT: dict[str, Any] = {'tol_N': 1e-4, 'tol_p': 1e-6}
 """Solver tolerances of the BDF2 levels. At Table 1's (1e-2 on the load, 1e-5 on p_t) the
 cycle map of 41 x 41 graded 2 keeps a noise of 1-2 % in the wear per cycle and alternates
 between two cycles; at these it settles (docs/accuracy.md)."""

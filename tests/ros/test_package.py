@@ -81,7 +81,12 @@ def test_ros_args_go_to_rclpy_and_the_rest_to_the_command(monkeypatch) -> None:
     from hip_mehl_ros import ros_run, session
 
     seen: list[list[str]] = []
-    monkeypatch.setattr(ros_run, 'main', lambda argv: seen.append(argv) or 0)
+
+    def fake_main(argv: list[str]) -> int:
+        seen.append(argv)
+        return 0
+
+    monkeypatch.setattr(ros_run, 'main', fake_main)
     monkeypatch.setattr(session, 'ROS_ARGUMENTS', [])
     argv = ['node', '--record', 'out', '--ros-args', '-p', 'substeps:=4', '--', '--quiet']
     monkeypatch.setattr(sys, 'argv', argv)
