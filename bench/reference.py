@@ -50,6 +50,10 @@ RECORDS = Path(__file__).resolve().parent / 'reference'
 """Committed records and the analysis."""
 CHECKPOINTS = Path(__file__).resolve().parents[1] / 'build' / 'reference'
 """Solver states between runs (not committed)."""
+KEPT = RECORDS / 'states'
+"""Committed states of levels that have not settled (``keep``): the end of their last
+cycle, without its factorisation (about 1 MB at 161 x 161), so that another checkout goes
+on where a session stopped."""
 
 
 class Level(NamedTuple):
@@ -275,7 +279,7 @@ def run_periodic_level(
     """Solve for the periodic state of a BDF2 level (:func:`solver.periodic.periodic`, wear
     settled to ``tol`` over 3 cycles), saving the iteration after every cycle and resuming
     from it."""
-    from solver import Parameters, annual_wear_rate
+    from solver import Parameters, SolverState, annual_wear_rate
     from solver.gait import cup_frame_inputs
     from solver.periodic import Iteration, periodic
     from solver.runin import Gait
@@ -285,10 +289,22 @@ def run_periodic_level(
     gait = Gait(N, W, dt, np.zeros(3))
     rec = load_record(source, level)
     it_file = CHECKPOINTS / f'{source}-{level.name}-iteration.npz'
+    kept = KEPT / f'{source}-{level.name}.npz'
     resume = None
     if rec is not None and it_file.is_file():
         with np.load(it_file) as z:
             resume = Iteration.from_arrays({k: z[k] for k in z.files})
+    elif rec is not None and kept.is_file() and not rec.done:
+        # another checkout: go on from the committed state of the last cycle (the mixing's
+        # history starts afresh, so the path is not the uninterrupted one's)
+        with np.load(kept) as z:
+            state = SolverState.from_arrays({k: z[k] for k in z.files})
+        wear = [w / annual_wear_rate(1.0) for w in rec.cycle_wear]
+        played = int(rec.extra.get('cycles_played', len(wear)))
+        residuals = list(rec.extra.get('residuals', []))
+        mixed = list(rec.extra.get('mixed', []))
+        resume = Iteration(state, state, wear, residuals, mixed, [], [], False, played)
+        print(f'{level.name}: going on from {kept} (cycle {played})', file=log, flush=True)
     else:
         rec = Record(source, level, [], {}, {}, 0.0, False)
     assert rec is not None
@@ -463,6 +479,16 @@ def regimes(source: str, level: Level) -> tuple[Regimes, Regimes | None]:
     return first, regime_split(s, N, W, dt)
 
 
+def keep(source: str, level: Level) -> Path:
+    """Copy the last state of an unsettled level from ``build/`` into :data:`KEPT`."""
+    with np.load(CHECKPOINTS / f'{source}-{level.name}.npz') as z:
+        arrays = {k: z[k] for k in z.files if k != 'jacobian'}
+    KEPT.mkdir(parents=True, exist_ok=True)
+    path = KEPT / f'{source}-{level.name}.npz'
+    np.savez_compressed(path, **arrays)  # type: ignore[arg-type]
+    return path
+
+
 def _main_args(argv: list[str] | None) -> argparse.Namespace:
     p = argparse.ArgumentParser(
         prog='python -m bench.reference',
@@ -484,6 +510,9 @@ def _main_args(argv: list[str] | None) -> argparse.Namespace:
     r.add_argument('--times', type=int, default=2, help='changes in a row below --tol (default 2)')
     a = sub.add_parser('analyse')
     a.add_argument('--source', choices=sorted(SOURCES), default='subject01')
+    k = sub.add_parser('keep', help='commit the last state of unsettled levels')
+    k.add_argument('--source', choices=sorted(SOURCES), default='subject01')
+    k.add_argument('--levels', required=True)
     g = sub.add_parser('regimes')
     g.add_argument('--source', choices=sorted(SOURCES), default='subject01')
     g.add_argument('--level', type=Level.parse, default=Level(81, 8))
@@ -497,6 +526,10 @@ def main(argv: list[str] | None = None) -> int:
             level = Level.parse(text)
             tol = args.tol or (1e-3 if level.scheme == 'bdf2' else 0.01)
             run_level(args.source, level, args.max_cycles, tol, times=args.times)
+        return 0
+    if args.command == 'keep':
+        for text in args.levels.split(','):
+            print(f'kept {keep(args.source, Level.parse(text))}')
         return 0
     if args.command == 'regimes':
         print(

@@ -130,3 +130,27 @@ def test_a_bdf2_level_solves_for_its_periodic_state_and_resumes_to_the_bit(
     assert data['periodic_mm3_per_year'] == pytest.approx(
         np.mean(data['cycle_wear_mm3_per_year'][-3:])
     )
+
+
+def test_an_unsettled_level_goes_on_from_its_committed_state_in_another_checkout(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(reference, 'RECORDS', tmp_path / 'records')
+    monkeypatch.setattr(reference, 'CHECKPOINTS', tmp_path / 'states')
+    monkeypatch.setattr(reference, 'KEPT', tmp_path / 'records' / 'states')
+    log = (tmp_path / 'log.txt').open('w')
+    level = Level.parse('13b2')
+    first = run_level('subject01', level, max_cycles=3, tol=1e-9, log=log)
+    assert not first.done and len(first.cycle_wear) == 3
+    kept = reference.keep('subject01', level)
+    assert kept.is_file()
+    # another checkout: the build directory is gone, the record and the kept state are not
+    import shutil
+
+    shutil.rmtree(tmp_path / 'states')
+    again = run_level('subject01', level, max_cycles=5, tol=1e-9, log=log)
+    assert again.cycle_wear[:3] == first.cycle_wear
+    assert len(again.cycle_wear) == 5 and again.extra['cycles_played'] == 5
+    # the continuation is the walk on from the kept state: within the level's noise of the
+    # uninterrupted iteration
+    assert again.cycle_wear[-1] == pytest.approx(first.cycle_wear[-1], rel=0.05)
