@@ -1,4 +1,4 @@
-"""Load: wrench and twist at a high rate into a node that cannot keep up (#15).
+"""Load: wrench and twist at a high rate into a node that cannot keep up.
 
     python -m bench.load [--rate 1000] [--seconds 60] [--grid 21] [--max-backlog 100000]
                          [--solver process|thread] [--out build/load]

@@ -1,4 +1,4 @@
-"""The run-in table of a gait bag over a ladder of rest durations (#17).
+"""The run-in table of a gait bag over a ladder of rest durations.
 
     python -m bench.run_in [BAG] [--rests 0,1,10,...,inf] [--grid 41x41:graded=2]
                            [--substeps 2] [--cycles 8] [--cache DIR] [--out DIR]

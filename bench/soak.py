@@ -1,4 +1,4 @@
-"""Soak: many gait cycles through the node on a coarse grid (#15).
+"""Soak: many gait cycles through the node on a coarse grid.
 
     python -m bench.soak [--cycles 1000] [--grid 9] [--out build/soak]
 

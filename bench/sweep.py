@@ -1,5 +1,5 @@
 """The sweep engine's cost: N cases serially in one process, and on a LocalCluster with 1
-and with 2 worker processes (#16).
+and with 2 worker processes.
 
     python -m bench.sweep [--cases 100] [--grid 9] [--out build/sweep-bench]
 

@@ -1,4 +1,4 @@
-"""The live view (#14): the cup in 3-D and the (theta, phi) pressure field as an image, over a
+"""The live view: the cup in 3-D and the (theta, phi) pressure field as an image, over a
 Foxglove WebSocket bound to this host, and the image encoder of ``/mehl/pressure_image``.
 
 Nothing here is imported, started or sent unless asked for (``--foxglove``, or the node's

@@ -138,7 +138,7 @@ BEHIND_WARNING_S = 1.0
 every :data:`WARNING_INTERVAL_S`)."""
 WARNING_INTERVAL_S = 10.0
 DEFAULT_SETTING: dict[str, Any] = {'n_theta': 41, 'n_phi': 41, 'grid_grading': 2.0, 'substeps': 2}
-"""The node's and replay's default grid and time step (#13; docs/accuracy.md, "Work
+"""The node's and replay's default grid and time step (docs/accuracy.md, "Work
 against precision"): the setting that meets the accuracy floors of the converged
 reference at the least cost. The solver's own defaults (``solver.Parameters()``) stay the
 paper's Table 1 (100 x 100 nodes, one step per sample)."""

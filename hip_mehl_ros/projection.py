@@ -1,4 +1,4 @@
-"""The node's annual wear projections, from the stream as it comes (#17).
+"""The node's annual wear projections, from the stream as it comes.
 
 :class:`WearProjection` is eq. (44) as the paper applies it: the wear of the last full cycle
 x 1e6. :class:`WalkingProjection` is the stream's own activity profile: the wear so far over

@@ -18,7 +18,7 @@ output directory (relative paths are relative to the spec file)::
     samples = 8
     seed = 1
     ranges = {cup_radius = [0.013, 0.015]}
-    [run_in]              # optional: each case's run-in table and profile rate (#17)
+    [run_in]              # optional: each case's run-in table and profile rate
     rests = [10, 270, 3600]
     cycles = 8
     profile = "my-week.csv"   # default: Orendurff et al. 2008

@@ -1,4 +1,4 @@
-"""``hip-mehl wear-rate``: the annual wear of a gait bag walked the way people walk (#17).
+"""``hip-mehl wear-rate``: the annual wear of a gait bag walked the way people walk.
 
 It computes the bag's run-in table (:mod:`solver.runin`) row by row into a cache, combines it
 with an activity profile (:mod:`solver.activity`) and reports the rate, its split, the two

@@ -1,4 +1,4 @@
-"""Activity profiles and the annual wear rate they give with a run-in table (#17).
+"""Activity profiles and the annual wear rate they give with a run-in table.
 
 A profile says how people walk: how many gait cycles a bout of walking has and how long the
 rest before it lasts. Walking is a renewal process of (rest, bout) pairs, so the wear per

@@ -1,4 +1,4 @@
-"""Rest as a simulated state (#17): the joint standing still under a static load while its
+"""Rest as a simulated state: the joint standing still under a static load while its
 squeeze film drains, between bouts of walking.
 
 A rest of duration r is a sequence of backward-Euler steps with omega = 0 and a constant

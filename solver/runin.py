@@ -1,4 +1,4 @@
-"""The run-in table (#17): the wear of each gait cycle after a rest, against the rest's length.
+"""The run-in table: the wear of each gait cycle after a rest, against the rest's length.
 
 The joint first walks into the periodic state of continuous walking, solved for by
 :func:`solver.periodic.periodic` (at most ``max_warmup`` cycles). From that
