@@ -89,7 +89,9 @@ def test_kill_9_then_repair_then_resume_gives_the_uninterrupted_wear(tmp_path: P
     assert not (run / 'metadata.yaml').exists()
     assert main(['bag', 'repair', str(run)]) == 0
     recovered = bags.info(tmp_path / 'killed-repaired')['topics']
-    assert 0 < recovered['/mehl/wear']['count'] <= killed_at
+    # the node publishes a step's answers, then writes its checkpoint: a kill between the
+    # two leaves one answer more in the recording than steps in the checkpoint
+    assert 0 < recovered['/mehl/wear']['count'] <= killed_at + 1
 
     # resume: the samples the checkpoint has solved are skipped, the rest are solved
     assert (
