@@ -211,8 +211,18 @@ class Pace:
     def __init__(self) -> None:
         self.steps: deque[float] = deque(maxlen=PACE_SAMPLES)
         self.periods: deque[float] = deque(maxlen=PACE_SAMPLES)
-        self.warned = False
-        """Whether the crossing above 1 has been logged (re-armed below 0.9)."""
+        self.above = False
+        """Whether the factor has passed 1 and not yet fallen below 0.9 again."""
+
+    def crossed(self, factor: float) -> bool:
+        """Whether ``factor`` passes 1 now (once; again only after it has fallen below
+        0.9)."""
+        if factor > 1.0 and not self.above:
+            self.above = True
+            return True
+        if factor < 0.9:
+            self.above = False
+        return False
 
     def update(self, step_s: float, period_s: float) -> float:
         """Add one solved sample (``period_s`` NaN for the first); the factor, NaN before
@@ -288,10 +298,10 @@ class MehlNode(Node):
         self.max_backlog_seen = 0
         """The longest queue of samples waiting for the solver so far."""
         self.last_lag = 0.0
+        """How long the last solved sample waited for the solver, s."""
         self._pace = Pace()
         self._live = live
         """Whether the node serves a live stream (a replay paces itself and says so)."""
-        """How long the last solved sample waited for the solver, s."""
         self._inbox: deque[Pending] = deque()
         self._wake = threading.Condition()
         self._stopping = False
@@ -678,15 +688,12 @@ class MehlNode(Node):
             self.get_logger().warning(f'sample at {ns} ns: {note}')
         elapsed = time.perf_counter() - start
         rtf = self._pace.update(elapsed, gap)
-        if rtf > 1.0 and not self._pace.warned and self._live:
-            self._pace.warned = True
+        if self._pace.crossed(rtf) and self._live:
             self.get_logger().warning(
                 f'real_time_factor {rtf:.2f}: the last samples took {rtf:.2f} times the '
                 "stream's sample period to solve; the node falls behind and queues samples "
                 '(none is dropped up to max_backlog): a coarser grid or fewer substeps keeps up'
             )
-        elif rtf < 0.9:
-            self._pace.warned = False
         period = float(self.get_parameter('cycle_period').value)
         annual = self._wear.update(ns / 1e9, result.wear_volume, period)
         self.annual_rate = annual
