@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from hip_mehl_ros.checkpoint import INITIAL_STATE
-from hip_mehl_ros.convert import HIP_FRAME, Input, Sample, bag_input_messages, stamp_ns
+from hip_mehl_ros.convert import HIP_FRAME, Input, Sample, bag_input_messages, stamp_ns, vector
 from hip_mehl_ros.errors import HipMehlError
 from hip_mehl_ros.typestore import typestore
 from solver.gait import GaitCycle
@@ -139,19 +139,13 @@ def read_inputs(path: str | Path) -> list[Input]:
         out.append(
             Input(
                 k,
-                None if w is None else _vector(w.wrench.force),
-                None if t is None else _vector(t.twist.angular),
+                None if w is None else vector(w.wrench.force),
+                None if t is None else vector(t.twist.angular),
                 HIP_FRAME if w is None else str(w.header.frame_id),
                 HIP_FRAME if t is None else str(t.header.frame_id),
             )
         )
     return out
-
-
-def _vector(v: Any) -> Any:
-    import numpy as np
-
-    return np.array([v.x, v.y, v.z], dtype=float)
 
 
 def read_samples(path: str | Path) -> list[Sample]:

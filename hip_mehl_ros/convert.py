@@ -78,7 +78,8 @@ def split_ns(ns: int) -> tuple[int, int]:
     return ns // 1_000_000_000, ns % 1_000_000_000
 
 
-def _vec(v: Any) -> Array:
+def vector(v: Any) -> Array:
+    """A ``geometry_msgs/Vector3`` (either message kind) -> (3,) array."""
     return np.array([v.x, v.y, v.z], dtype=float)
 
 
@@ -95,8 +96,8 @@ def sample_from_messages(wrench: Any, twist: Any, frame: str = HIP_FRAME) -> Sam
                 f'is not the input frame {frame!r}: the node takes hip-frame samples only'
             )
             raise HipMehlError(msg)
-    force = _vec(wrench.wrench.force)
-    omega = _vec(twist.twist.angular)
+    force = vector(wrench.wrench.force)
+    omega = vector(twist.twist.angular)
     for name, v in (('wrench.force', force), ('twist.angular', omega)):
         if not np.all(np.isfinite(v)):
             msg = f'{name} = {v.tolist()} at stamp {stamp_ns(wrench.header.stamp)} ns is not finite'
