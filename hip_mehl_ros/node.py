@@ -146,13 +146,15 @@ DECLARED: dict[str, Any] = {**Parameters().to_dict(), **DEFAULT_SETTING, **NODE_
 """Every parameter the node declares, with its default (which fixes its type)."""
 
 
-def unknown_parameter(name: str, known: list[str] | None = None) -> str:
+def unknown_parameter(
+    name: str, known: list[str] | None = None, what: str = 'node or solver'
+) -> str:
     """The reason a parameter ``name`` is refused: not one the node declares (or of
-    ``known``), with the closest names."""
+    ``known``, a ``what`` parameter), with the closest names."""
     names = sorted(DECLARED) if known is None else known
     close = difflib.get_close_matches(name, names, n=3, cutoff=0.6)
     hint = f'; did you mean {" or ".join(close)}?' if close else ''
-    return f'{name}: not a node or solver parameter{hint}'
+    return f'{name}: not a {what} parameter{hint}'
 
 
 def as_declared(name: str, value: Any) -> Any:
