@@ -82,10 +82,8 @@ def _params(values: list[str], solver_only: bool = False) -> dict[str, Any]:
             msg = f'--param expects name=value, got {item!r}'
             raise HipMehlError(msg)
         if name not in known:
-            reason = unknown_parameter(name, known)
-            if solver_only:
-                reason = reason.replace('not a node or solver', 'not a solver')
-            msg = f'--param {reason}'
+            what = 'solver' if solver_only else 'node or solver'
+            msg = f'--param {unknown_parameter(name, known, what)}'
             raise HipMehlError(msg)
         try:
             out[name] = json.loads(raw)
@@ -93,6 +91,14 @@ def _params(values: list[str], solver_only: bool = False) -> dict[str, Any]:
             out[name] = raw
         out[name] = as_declared(name, out[name])
     return out
+
+
+SOLVER_PARAM: dict[str, Any] = {
+    'action': 'append',
+    'default': [],
+    'metavar': 'NAME=VALUE',
+    'help': 'any solver parameter, repeatable',
+}
 
 
 START_STATE: dict[str, Any] = {
@@ -199,9 +205,7 @@ def build_parser() -> argparse.ArgumentParser:
         '--grid', type=parse_grid, default=None, help=GRID_HELP + '; default 41x41:graded=2'
     )
     wr.add_argument('--substeps', type=int, default=None, help='backward-Euler steps per sample')
-    wr.add_argument(
-        '--param', action='append', default=[], metavar='NAME=VALUE', help='any solver parameter'
-    )
+    wr.add_argument('--param', **SOLVER_PARAM)
     wr.add_argument('--cycles', type=int, default=8, help='cycles after each rest (default 8)')
     wr.add_argument(
         '--body-weight',
@@ -228,9 +232,7 @@ def build_parser() -> argparse.ArgumentParser:
     pe.add_argument(
         '--grid', type=parse_grid, default=None, help=GRID_HELP + "; default the node's"
     )
-    pe.add_argument(
-        '--param', action='append', default=[], metavar='NAME=VALUE', help='any solver parameter'
-    )
+    pe.add_argument('--param', **SOLVER_PARAM)
     pe.add_argument('--max-cycles', type=int, default=40, help='most cycles played (default 40)')
     pe.add_argument(
         '--tol',

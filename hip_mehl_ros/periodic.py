@@ -16,7 +16,7 @@ from typing import Any, TextIO
 
 from hip_mehl_ros import checkpoint
 from hip_mehl_ros.errors import HipMehlError
-from hip_mehl_ros.wear_rate import gait_of_bag
+from hip_mehl_ros.wear_rate import gait_of_bag, progress_lines
 from solver import Parameters, SolverState, annual_wear_rate
 from solver.gait.cycle import BODY_WEIGHT_SUBJECT01
 from solver.periodic import PeriodicState, periodic
@@ -94,12 +94,7 @@ def find_periodic(
         msg = f'--tol {tol!r}: must be a positive number'
         raise HipMehlError(msg)
     gait = gait_of_bag(bag, P, BODY_WEIGHT_SUBJECT01)
-
-    def say(line: str) -> None:
-        if progress is not None:
-            print(f'  {line}', file=progress, flush=True)
-
-    found = periodic(P, gait, tol=tol, max_cycles=max_cycles, progress=say)
+    found = periodic(P, gait, tol=tol, max_cycles=max_cycles, progress=progress_lines(progress))
     return PeriodicReport(bag, P, found)
 
 

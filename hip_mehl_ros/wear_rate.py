@@ -114,7 +114,7 @@ class CachedTable:
             converged = bool(arrays.pop('warmup_converged'))
             window = int(arrays.pop('warmup_window'))
             return Periodic(SolverState.from_arrays(arrays), wear, converged, window)
-        p = periodic_state(self.P, self.gait, self.tol, self.max_warmup, _say(progress))
+        p = periodic_state(self.P, self.gait, self.tol, self.max_warmup, progress_lines(progress))
         self.directory.mkdir(parents=True, exist_ok=True)
         _save(
             f,
@@ -132,7 +132,7 @@ class CachedTable:
             w = np.load(f)
             if w.size >= cycles:
                 return w[:cycles]
-        w = run_in_row(self.P, self.gait, periodic, rest_s, cycles, _say(progress))
+        w = run_in_row(self.P, self.gait, periodic, rest_s, cycles, progress_lines(progress))
         _save(f, w)
         return w
 
@@ -157,7 +157,8 @@ def _save(f: Path, *arrays: Any, **named: Any) -> None:
         write_atomically(f, lambda b: np.save(b, arrays[0]))
 
 
-def _say(stream: TextIO | None) -> Any:
+def progress_lines(stream: TextIO | None) -> Any:
+    """A progress callback that prints each line indented to ``stream`` (None: none)."""
     if stream is None:
         return None
     return lambda line: print(f'  {line}', file=stream, flush=True)
