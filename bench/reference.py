@@ -212,11 +212,13 @@ def run_level(
     level solves for it (:func:`run_periodic_level`)."""
     from solver import Parameters, Solver, SolverState, annual_wear_rate
     from solver.gait import cup_frame_inputs
+    from solver.periodic import Gait, play_cycle
 
     if level.scheme == 'bdf2':
         return run_periodic_level(source, level, max_cycles, tol, log)
     P = Parameters(**level.parameters)
     N, W, dt = cup_frame_inputs(P, samples_per_cycle=SAMPLES_PER_CYCLE, source=SOURCES[source])
+    gait = Gait(N, W, dt, np.zeros(3))
     s = Solver(P)
     rec = load_record(source, level)
     state_file = CHECKPOINTS / f'{source}-{level.name}.npz'
@@ -232,14 +234,7 @@ def run_level(
     rec.done = settled(rec.cycle_wear, tol, times)
     while not rec.done and len(rec.cycle_wear) < max_cycles:
         t0 = time.perf_counter()
-        series: dict[str, list[Any]] = {k: [] for k in ('n', 'p_max', 'h_min', 'dV', 'full')}
-        for k in range(SAMPLES_PER_CYCLE):
-            r = s.step(load=N[k], omega=W[k], dt=dt)
-            series['n'].append([float(x) for x in r.eccentricity])
-            series['p_max'].append(r.p_max)
-            series['h_min'].append(r.h_min)
-            series['dV'].append(r.wear_volume_increment)
-            series['full'].append(r.full_film)
+        series = _series(play_cycle(s, gait))
         rec.seconds += time.perf_counter() - t0
         rec.cycle_wear.append(annual_wear_rate(float(np.sum(series['dV']))))
         if len(rec.cycle_wear) == 1:
