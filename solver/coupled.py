@@ -162,7 +162,8 @@ def _joint_newton(
     # flip between film and contact at every update, while p_t (continuous there) and the
     # load have converged: that is the answer, to the tolerance
     if len(toggles) >= TOGGLING_UPDATES and all(toggles[-TOGGLING_UPDATES:]):
-        if float(np.linalg.norm(F)) / scale <= P.tol_N:
-            hist.load.append(float(np.linalg.norm(F)) / scale)
+        error = float(np.linalg.norm(F)) / scale
+        if error <= P.tol_N:
+            hist.load.append(error)
             return Solution(p, n, st, hist, factor)
     return None
