@@ -110,8 +110,9 @@ def report(results: str | Path, out: str | Path | None = None) -> Path:
     _cup3d(plt, d, ok, out / 'cup3d.png')
     figures = list(FIGURES)
     period = _period(results)
-    if period is not None and _cycle_wear(d, t, period).size >= 2:
-        _cycles(plt, _cycle_wear(d, t, period), out / 'cycles.png')
+    wear = _cycle_wear(d, t, period) if period is not None else np.zeros(0)
+    if wear.size >= 2:
+        _cycles(plt, wear, out / 'cycles.png')
         figures.append('cycles')
     page = out / 'index.html'
     page.write_text(_html(results, d, ok, k, t, figures))
