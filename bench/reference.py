@@ -3,6 +3,7 @@ and time steps, and their Richardson extrapolation.
 
     python -m bench.reference run [--source subject01|iso] [--levels 41x8,81x8,161x8]
                                   [--max-cycles 40] [--tol 0.01] [--times 2]
+                                  [--start-from 161b2]
     python -m bench.reference analyse [--source subject01|iso]
     python -m bench.reference regimes [--source subject01|iso] [--level 81x8]
 
@@ -14,6 +15,11 @@ the wear per cycle changes by less than ``--tol`` for ``--times`` cycles in a ro
 ``bench/reference/<source>-<N>x<K>.json`` (committed, small: per-cycle wear, and per sample
 of the first and the latest cycle n, p_max, h_min and the wear increment). Stop it at any
 time; the next ``run`` goes on from the last whole cycle. Progress goes to stderr.
+A BDF2 level (``NbK``) solves for its periodic state (:func:`solver.periodic.periodic`);
+with ``--start-from LEVEL`` a level not begun yet starts from the settled periodic state of
+LEVEL carried onto its grid (:mod:`solver.transfer`), which saves the cycles of the slow
+relaxation from rest on fine grids; ``keep`` commits a level's state so that another
+checkout can go on or start from it.
 
 ``analyse`` reads the records and writes ``bench/reference/<source>.json``: for n, p_max
 and h_min (per sample), the first cycle's wear and the periodic wear, the observed orders
@@ -51,9 +57,10 @@ RECORDS = Path(__file__).resolve().parent / 'reference'
 CHECKPOINTS = Path(__file__).resolve().parents[1] / 'build' / 'reference'
 """Solver states between runs (not committed)."""
 KEPT = RECORDS / 'states'
-"""Committed states of levels that have not settled (``keep``): the end of their last
-cycle, without its factorisation (about 1 MB at 161 x 161), so that another checkout goes
-on where a session stopped."""
+"""Committed states (``keep``): the end of the last cycle of a level, without its
+factorisation (about 1 MB at 161 x 161), so that another checkout goes on where a session
+stopped (a level that has not settled) or starts a finer level from it (a settled one,
+``--start-from``)."""
 
 
 class Level(NamedTuple):
@@ -132,7 +139,14 @@ class Record:
     extra: dict[str, Any] = field(default_factory=dict)
     """Of a BDF2 level: ``periodic_mm3_per_year`` (the mean of the last cycles), ``noise``
     (half their range), ``residuals``, ``mixed`` and ``cycles_played`` of the iteration,
-    and the ``regimes`` of the periodic cycle (:class:`Regimes`) once it is settled."""
+    and the ``regimes`` of the periodic cycle (:class:`Regimes`) once it is settled;
+    ``started_from``, the level whose periodic state its iteration started from (then
+    its first cycle is not one from rest)."""
+
+    @property
+    def from_rest(self) -> bool:
+        """Whether the first cycle played is the first cycle from rest."""
+        return 'started_from' not in self.extra
 
     @property
     def periodic_wear(self) -> float:
@@ -171,7 +185,15 @@ class Record:
         )
 
 
-EXTRA = ('periodic_mm3_per_year', 'noise', 'residuals', 'mixed', 'cycles_played', 'regimes')
+EXTRA = (
+    'periodic_mm3_per_year',
+    'noise',
+    'residuals',
+    'mixed',
+    'cycles_played',
+    'regimes',
+    'started_from',
+)
 
 
 def record_path(source: str, level: Level) -> Path:
@@ -206,6 +228,7 @@ def run_level(
     tol: float,
     log: Any = sys.stderr,
     times: int = 2,
+    start_from: Level | None = None,
 ) -> Record:
     """Play ``level`` on to the periodic state (``times`` changes in a row below ``tol``, or
     ``max_cycles``), resuming from disk; a record settled by a looser test goes on. A BDF2
@@ -215,7 +238,10 @@ def run_level(
     from solver.periodic import Gait, play_cycle
 
     if level.scheme == 'bdf2':
-        return run_periodic_level(source, level, max_cycles, tol, log)
+        return run_periodic_level(source, level, max_cycles, tol, log, start_from)
+    if start_from is not None:
+        msg = f'--start-from: {level.name} is a marched level; it starts from rest'
+        raise SystemExit(msg)
     P = Parameters(**level.parameters)
     N, W, dt = cup_frame_inputs(P, samples_per_cycle=SAMPLES_PER_CYCLE, source=SOURCES[source])
     gait = Gait(N, W, dt, np.zeros(3))
@@ -268,12 +294,52 @@ def _series(results: list[Any]) -> dict[str, list[Any]]:
     }
 
 
+def periodic_state(source: str, level: Level) -> Any:
+    """The settled periodic state of a BDF2 level: the end of its last cycle, from
+    ``build/reference/`` or else from :data:`KEPT`."""
+    from solver import SolverState
+
+    rec = load_record(source, level)
+    if rec is None or not rec.done:
+        msg = f'{source} {level.name}: no settled periodic state to start from'
+        raise SystemExit(msg)
+    for path in (CHECKPOINTS / f'{source}-{level.name}.npz', KEPT / f'{source}-{level.name}.npz'):
+        if path.is_file():
+            with np.load(path) as z:
+                return SolverState.from_arrays({k: z[k] for k in z.files})
+    msg = f'{source} {level.name}: its state is neither in {CHECKPOINTS} nor in {KEPT}'
+    raise SystemExit(msg)
+
+
+def sequenced_start(source: str, level: Level, coarse: Level) -> Any:
+    """The periodic state of ``coarse`` carried onto the grid of ``level``
+    (:func:`solver.transfer.transfer`), where the iteration of ``level`` starts."""
+    from solver import Parameters
+    from solver.solver import grid_for
+    from solver.transfer import transfer
+
+    if coarse.scheme != 'bdf2' or level.scheme != 'bdf2':
+        msg = f'--start-from: {coarse.name} -> {level.name}: both levels must be BDF2 (NbK)'
+        raise SystemExit(msg)
+    state = periodic_state(source, coarse)
+    return transfer(
+        state, grid_for(Parameters(**coarse.parameters)), grid_for(Parameters(**level.parameters))
+    )
+
+
 def run_periodic_level(
-    source: str, level: Level, max_cycles: int, tol: float, log: Any = sys.stderr
+    source: str,
+    level: Level,
+    max_cycles: int,
+    tol: float,
+    log: Any = sys.stderr,
+    start_from: Level | None = None,
 ) -> Record:
     """Solve for the periodic state of a BDF2 level (:func:`solver.periodic.periodic`, wear
     settled to ``tol`` over 3 cycles), saving the iteration after every cycle and resuming
-    from it."""
+    from it. A new level starts from rest, or from the periodic state of the level
+    ``start_from`` (:func:`sequenced_start`; its first cycle is then not one from rest, and
+    the record says so under ``started_from``)."""
     from solver import Parameters, SolverState, annual_wear_rate
     from solver.gait import cup_frame_inputs
     from solver.periodic import Iteration, periodic
@@ -302,6 +368,13 @@ def run_periodic_level(
         print(f'{level.name}: going on from {kept} (cycle {played})', file=log, flush=True)
     else:
         rec = Record(source, level, [], {}, {}, 0.0, False)
+    start = None
+    if resume is None and start_from is not None:
+        start = sequenced_start(source, level, start_from)
+        print(f'{level.name}: starting from the periodic state of {start_from.name}', file=log)
+    started = rec.extra.get('started_from')
+    if start is not None and start_from is not None:
+        started = start_from.name
     assert rec is not None
     clock = [time.perf_counter()]
 
@@ -323,6 +396,8 @@ def run_periodic_level(
             'mixed': list(it.mixed),
             'cycles_played': it.played,
         }
+        if started is not None:
+            rec.extra['started_from'] = started
         CHECKPOINTS.mkdir(parents=True, exist_ok=True)
         tmp = it_file.with_suffix('.tmp.npz')
         np.savez(tmp, **it.to_arrays())  # type: ignore[arg-type]
@@ -345,6 +420,7 @@ def run_periodic_level(
             gait,
             tol=tol,
             max_cycles=max_cycles,
+            start=start,
             resume=resume,
             after_cycle=after_cycle,
             progress=lambda line: print(f'  {level.name} {line}', file=log, flush=True),
@@ -475,7 +551,7 @@ def regimes(source: str, level: Level) -> tuple[Regimes, Regimes | None]:
 
 
 def keep(source: str, level: Level) -> Path:
-    """Copy the last state of an unsettled level from ``build/`` into :data:`KEPT`."""
+    """Copy the last state of a level from ``build/`` into :data:`KEPT`."""
     with np.load(CHECKPOINTS / f'{source}-{level.name}.npz') as z:
         arrays = {k: z[k] for k in z.files if k != 'jacobian'}
     KEPT.mkdir(parents=True, exist_ok=True)
@@ -503,6 +579,15 @@ def _main_args(argv: list[str] | None) -> argparse.Namespace:
         'iteration tolerance (default 1e-3)',
     )
     r.add_argument('--times', type=int, default=2, help='changes in a row below --tol (default 2)')
+    r.add_argument(
+        '--start-from',
+        type=Level.parse,
+        default=None,
+        metavar='LEVEL',
+        help='BDF2 levels not begun yet: start the periodic iteration from the settled '
+        "periodic state of LEVEL (e.g. 161b2) carried onto the level's grid, instead of "
+        'from rest',
+    )
     a = sub.add_parser('analyse')
     a.add_argument('--source', choices=sorted(SOURCES), default='subject01')
     k = sub.add_parser('keep', help='commit the last state of unsettled levels')
@@ -520,7 +605,14 @@ def main(argv: list[str] | None = None) -> int:
         for text in args.levels.split(','):
             level = Level.parse(text)
             tol = args.tol or (1e-3 if level.scheme == 'bdf2' else 0.01)
-            run_level(args.source, level, args.max_cycles, tol, times=args.times)
+            run_level(
+                args.source,
+                level,
+                args.max_cycles,
+                tol,
+                times=args.times,
+                start_from=args.start_from,
+            )
         return 0
     if args.command == 'keep':
         for text in args.levels.split(','):

@@ -227,12 +227,12 @@ def reference_values(source: str = 'subject01') -> dict[str, Any]:
 
 
 def finest(source: str, which: str) -> Record:
-    """The record of the finest level that has ``which`` ('first': any; 'periodic': a
-    settled one), by nodes and then substeps."""
+    """The record of the finest level that has ``which`` ('first': one whose first cycle
+    is from rest; 'periodic': a settled one), by nodes and then substeps."""
     found = []
     for path in RECORDS.glob(f'{source}-*[xb]*.json'):
         r = Record.from_json(json.loads(path.read_text()))
-        if r.cycle_wear and (which == 'first' or r.done):
+        if r.cycle_wear and (r.from_rest if which == 'first' else r.done):
             found.append(r)
     if not found:
         msg = f'no {which} reference record for {source} in {RECORDS}'

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import bench.reference as reference
+import bench.reference_analysis as reference_analysis
 from bench.reference import Level, richardson, run_level, settled
 from bench.reference_analysis import reference_cycle
 
@@ -154,3 +155,25 @@ def test_an_unsettled_level_goes_on_from_its_committed_state_in_another_checkout
     # the continuation is the walk on from the kept state: within the level's noise of the
     # uninterrupted iteration
     assert again.cycle_wear[-1] == pytest.approx(first.cycle_wear[-1], rel=0.05)
+
+
+def test_a_bdf2_level_starts_from_the_periodic_state_of_a_coarser_one(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(reference, 'RECORDS', tmp_path / 'records')
+    monkeypatch.setattr(reference, 'CHECKPOINTS', tmp_path / 'states')
+    monkeypatch.setattr(reference, 'KEPT', tmp_path / 'records' / 'states')
+    monkeypatch.setattr(reference_analysis, 'RECORDS', tmp_path / 'records')
+    log = (tmp_path / 'log.txt').open('w')
+    coarse, fine = Level.parse('13b2'), Level.parse('17b2')
+    with pytest.raises(SystemExit, match='13b2: no settled periodic state'):
+        run_level('subject01', fine, max_cycles=8, tol=1e-3, log=log, start_from=coarse)
+    run_level('subject01', coarse, max_cycles=8, tol=1e-3, log=log)
+    with pytest.raises(SystemExit, match='marched level'):
+        run_level('subject01', Level(17, 2), 8, 1e-3, log=log, start_from=coarse)
+    rec = run_level('subject01', fine, max_cycles=12, tol=1e-3, log=log, start_from=coarse)
+    assert rec.done and rec.extra['started_from'] == '13b2' and not rec.from_rest
+    data = json.loads((tmp_path / 'records' / 'subject01-17b2.json').read_text())
+    assert data['started_from'] == '13b2'
+    # its first cycle is no first cycle from rest: the finest record of 'first' skips it
+    assert reference_analysis.finest('subject01', 'first').level == coarse
