@@ -64,7 +64,7 @@ def _send(rate: float, count: int, started: Any, result: Any) -> None:
     from rclpy.signals import SignalHandlerOptions
 
     from hip_mehl_ros import convert
-    from hip_mehl_ros.node import reliable
+    from hip_mehl_ros.topics import reliable
     from solver.gait import make_cycle
 
     cycle = make_cycle('opensim-subject01', samples_per_cycle=70)
@@ -118,9 +118,9 @@ def run(
 
     from rclpy.parameter import Parameter
 
-    from hip_mehl_ros import bags
-    from hip_mehl_ros.node import MehlNode
-    from hip_mehl_ros.recorder_process import RecorderProcess
+    from hip_mehl_ros.node.mehl_node import MehlNode
+    from hip_mehl_ros.recording import bags
+    from hip_mehl_ros.recording.recorder_process import RecorderProcess
     from hip_mehl_ros.session import live_executor, ros_session
 
     count = round(rate * seconds)

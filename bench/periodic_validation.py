@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from bench.reference import RECORDS, SAMPLES_PER_CYCLE, SOURCES, Level
+from bench.reference_records import RECORDS, SAMPLES_PER_CYCLE, SOURCES, Level
 
 PATH = RECORDS / 'periodic-validation-subject01.json'
 

@@ -53,7 +53,7 @@ class Setting(NamedTuple):
     scheme: str = 'euler'
     """``Parameters.time_scheme`` (``b`` in the name: ``bdf2``)."""
     tight: bool = False
-    """The reference's tight solver tolerances (:data:`bench.reference.TIGHT`; ``T``)."""
+    """The reference's tight solver tolerances (:data:`bench.reference_records.TIGHT`; ``T``)."""
 
     @classmethod
     def parse(cls, text: str) -> Setting:
@@ -97,7 +97,7 @@ class Setting(NamedTuple):
         return f'{g}, {self.substeps} step(s)/sample{scheme}, {self.algorithm}'
 
     def parameters(self, algorithm: str | None = None) -> Any:
-        from bench.reference import TIGHT
+        from bench.reference_records import TIGHT
         from solver import Parameters
 
         return Parameters(

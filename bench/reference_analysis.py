@@ -2,14 +2,14 @@
 of the reference quantities, written to ``bench/reference/<source>.json``.
 
 Space is extrapolated along three grids: 41, 81 and 161 nodes a side at 8 backward-Euler
-substeps for subject01's first cycle (h halves); 81, 121 and 161 at 2 BDF2 steps for its
+substeps for subject01's first cycle (h halves); 121, 161 and 241 at 2 BDF2 steps for its
 periodic state; 41, 57 and 81 at 8 substeps for both cycles of the ISO waveform (h falls by
 about sqrt 2), see :data:`SERIES`. Time is extrapolated
-along three time steps on one grid (2, 4, 8 substeps: dt halves; on 161 x 161 for the
-first cycle of subject01, on 81 x 81 otherwise). The value is the
+along three time steps on one grid (2, 4, 8 substeps: dt halves; on 161 x 161 for
+subject01, on 81 x 81 for the ISO waveform). The value is the
 space extrapolation plus the time correction, the error bar the sum of both bars (errors
 assumed additive, ``E = C_h h^p + C_t dt^q``); outside the asymptotic range see
-:func:`bench.reference.richardson`. Where a level is missing the quantity is given per level
+:func:`bench.reference_records.richardson`. Where a level is missing the quantity is given per level
 only, with no extrapolated value.
 """
 
@@ -21,7 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from bench.reference import RECORDS, Extrapolation, Level, Record, load_record, richardson
+from bench import reference_records as ladder
+from bench.reference_records import Extrapolation, Level, Record, load_record, richardson
 
 _COARSE = (Level(41, 8), Level(57, 8), Level(81, 8))
 _TIME_81 = (Level(81, 2), Level(81, 4), Level(81, 8))
@@ -40,9 +41,11 @@ SERIES: dict[str, dict[str, tuple[tuple[Level, ...], tuple[Level, ...]]]] = {
 }
 """The (space, time) series of each source and cycle: subject01's first cycle on 41, 81 and
 161 nodes and in time on 161 x 161 (backward Euler); its periodic state with BDF2, solved
-for (:func:`solver.periodic.periodic`), on 81, 121 and 161 nodes at 2 steps per sample and
-in time on 81 x 81 (2, 4, 8 steps), and the earlier backward-Euler series of marched
-levels beside it; the ISO waveform's cycles on 41, 57 and 81 nodes and in time on 81 x 81."""
+for (:func:`solver.periodic.periodic`), on 121, 161 and 241 nodes at 2 steps per sample and
+in time on 161 x 161 (2, 4, 8 steps); beside it the coarser BDF2 series (81, 121, 161 nodes,
+in time on 81 x 81), whose time correction does not carry over to finer grids, and the
+earlier backward-Euler series of marched levels; the ISO waveform's cycles on 41, 57 and 81
+nodes and in time on 81 x 81."""
 PER_STEP = ('p_max', 'h_min')
 
 
@@ -211,14 +214,14 @@ def analyse(source: str) -> str:
             f'| {name} | {len(w)} | {lv["periodic"]} | {shown} | {periodic} '
             f'| {lv["seconds_per_cycle"]:.0f} |'
         )
-    path = RECORDS / f'{source}.json'
+    path = ladder.RECORDS / f'{source}.json'
     path.write_text(json.dumps(out, indent=1, allow_nan=True))
     return '\n'.join(lines)
 
 
 def reference_values(source: str = 'subject01') -> dict[str, Any]:
     """The analysis file of ``source`` (``bench/reference/<source>.json``)."""
-    path = RECORDS / f'{source}.json'
+    path = ladder.RECORDS / f'{source}.json'
     if not path.is_file():
         msg = f'{path}: no reference analysis; run python -m bench.reference analyse'
         raise FileNotFoundError(msg)
@@ -230,12 +233,12 @@ def finest(source: str, which: str) -> Record:
     """The record of the finest level that has ``which`` ('first': one whose first cycle
     is from rest; 'periodic': a settled one), by nodes and then substeps."""
     found = []
-    for path in RECORDS.glob(f'{source}-*[xb]*.json'):
+    for path in ladder.RECORDS.glob(f'{source}-*[xb]*.json'):
         r = Record.from_json(json.loads(path.read_text()))
         if r.cycle_wear and (r.from_rest if which == 'first' else r.done):
             found.append(r)
     if not found:
-        msg = f'no {which} reference record for {source} in {RECORDS}'
+        msg = f'no {which} reference record for {source} in {ladder.RECORDS}'
         raise FileNotFoundError(msg)
     return max(found, key=lambda r: (r.level.nodes, r.level.substeps))
 
@@ -244,7 +247,7 @@ def reference_cycle(which: str, source: str = 'subject01') -> dict[str, Any]:
     """The reference cycle ``which`` ('first' from rest, or 'periodic'): per sample n (70, 3),
     p_max and h_min, and the cycle's wear (mm^3/year), with ``basis`` saying what it is:
     the Richardson extrapolation where the analysis has one, else the finest level."""
-    path = RECORDS / f'{source}.json'
+    path = ladder.RECORDS / f'{source}.json'
     if path.is_file():
         entry = json.loads(path.read_text()).get(which, {})
         if 'wear' in entry:

@@ -18,9 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from hip_mehl_ros.cli import parse_grid
-from hip_mehl_ros.node import DEFAULT_SETTING
-from hip_mehl_ros.wear_rate import CachedTable, default_cache, gait_of_bag, run_in_figure
+from hip_mehl_ros.analysis.wear_rate import CachedTable, default_cache, gait_of_bag, run_in_figure
+from hip_mehl_ros.commands.options import parse_grid
+from hip_mehl_ros.node.parameters import DEFAULT_SETTING
 from solver import Parameters, Solver, annual_wear_rate
 from solver.gait.cycle import BODY_WEIGHT_SUBJECT01
 from solver.rest import rest

@@ -39,8 +39,8 @@ class SoakReport(NamedTuple):
 def run(cycles: int, grid: int, out: Path) -> SoakReport:
     """Replay ``cycles`` subject01 cycles through a node on ``grid x grid`` nodes."""
     isolate_dds()
-    from hip_mehl_ros import bags
-    from hip_mehl_ros.replay import replay
+    from hip_mehl_ros.recording import bags
+    from hip_mehl_ros.recording.replay import replay
     from solver import annual_wear_rate
     from solver.gait import make_cycle
 

@@ -32,7 +32,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument('--out', type=Path, default=Path('build/sweep-bench'))
     a = p.parse_args(argv)
     isolate_dds()
-    from hip_mehl_ros.sweep import load_spec, run_case, run_sweep
+    from hip_mehl_ros.analysis.sweep import run_case, run_sweep
+    from hip_mehl_ros.analysis.sweep_spec import load_spec
 
     times: dict[str, float] = {}
     for label, workers in (

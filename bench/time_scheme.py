@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from bench.reference import RECORDS
+from bench.reference_records import RECORDS
 
 SAMPLES = 70
 

@@ -7,7 +7,8 @@ UHMWPE cup on a hard femoral head (pure numpy/scipy, no ROS imports).
 from solver.errors import ConvergenceError, InputError, ParameterError, SolverError
 from solver.frames import cup_rotation, cup_to_hip, hip_to_cup
 from solver.parameters import ALGORITHMS, Parameters
-from solver.solver import Solver, SolverState, StepResult
+from solver.solver import Solver
+from solver.state import SolverState, StepResult
 from solver.wear import annual_wear_rate
 
 __all__ = [

@@ -8,7 +8,7 @@ drained joint, the dry start (``Parameters.start = 'dry'``) of a fresh solver. A
 length is continuous walking: its row repeats the periodic cycle.
 
 Each row is a function of the periodic state, the rest and the cycle only, so rows are
-computed (and cached, :mod:`hip_mehl_ros.wear_rate`) one at a time.
+computed (and cached, :mod:`hip_mehl_ros.analysis.wear_rate`) one at a time.
 """
 
 from __future__ import annotations
@@ -222,7 +222,8 @@ def run_in_table(
     max_warmup: int = 20,
     progress: Progress | None = None,
 ) -> RunInTable:
-    """Compute the whole table in one go (:mod:`hip_mehl_ros.wear_rate` caches row by row)."""
+    """Compute the whole table in one go (:mod:`hip_mehl_ros.analysis.wear_rate` caches row
+    by row)."""
     periodic = periodic_state(P, gait, tol, max_warmup, progress)
     rows = {float(r): run_in_row(P, gait, periodic, float(r), cycles, progress) for r in rests}
     setting = {'grid': P.grid_description, 'substeps': P.substeps, 'warmup': len(periodic.wear)}

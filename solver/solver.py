@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -20,6 +19,7 @@ from solver.newton import History, StepProblem, solve_pressure, solve_reference
 from solver.parameters import Parameters
 from solver.reynolds import jacobian_data, residual_d_dn, volume
 from solver.reynolds import load as load_integral
+from solver.state import SolverState, StepResult
 from solver.wear import wear_rate
 
 Array = NDArray[np.float64]
@@ -30,195 +30,6 @@ RETRY_FACTORS = (2, 4)
 BDF2_MAX_RATIO = 2.4
 """Largest ratio of a step to the one before that the variable-step BDF2 takes (it is
 zero-stable below 1 + sqrt(2)); a step that grows more is a backward-Euler step."""
-
-
-@dataclass(frozen=True)
-class SolverState:
-    """What the solver carries from one step to the next (all SI)."""
-
-    steps: int
-    """Converged time steps so far (each substep counts)."""
-    eccentricity: Array
-    """(3,) dimensionless eccentricity n of the last step."""
-    eccentricity_rate: Array
-    """(3,) dn/dt of the last step, 1/s (predicts the next trial eccentricity)."""
-    pressure: Array
-    """(nt, np) fluid pressure of the last step, Pa (warm start)."""
-    pressure_rate: Array
-    """(nt, np) dp/dt of the last step, Pa/s (predicts the next pressure)."""
-    rho_h: Array
-    """(nt, np) rho h of the last step, kg/m^2 (squeeze term)."""
-    wear_depth: Array
-    """(nt, np) accumulated linear wear u_w, m."""
-    jacobian: Array
-    """(nnz,) the last factorised Reynolds Jacobian of the coupled algorithm, its values on
-    the grid's 5-point pattern (``Grid.rows``, ``Grid.cols``); empty when there is none.
-    The next step's first update reuses its factorisation, so a restored state resumes
-    bit-identically."""
-    last_load: Array = field(default_factory=lambda: np.zeros(0))
-    """(3,) the last sample's load, N, cup frame; empty before the first step and after a
-    forward step. Substeps (``Parameters.substeps``) interpolate from it."""
-    last_omega: Array = field(default_factory=lambda: np.zeros(0))
-    """(3,) the last sample's angular velocity, rad/s; empty before the first step."""
-    substeps_used: int = 0
-    """Substeps of the last sample (the adaptive controller starts the next sample from
-    half of it); 0 before the first."""
-    wear_scale: float = 0.0
-    """The largest wear volume increment of one sample so far, m^3: the floor under the
-    relative wear error of the adaptive controller (``Parameters.substep_tol``)."""
-    time_scheme: str = 'euler'
-    """The ``Parameters.time_scheme`` the state was made with; a solver of the other
-    scheme refuses it."""
-    rho_h_before: Array = field(default_factory=lambda: np.zeros(0))
-    """(nt, np) rho h of the step before the last, kg/m^2 (``bdf2``); empty without a
-    history (then the next step is backward Euler)."""
-    eccentricity_before: Array = field(default_factory=lambda: np.zeros(0))
-    """(3,) n of the step before the last (``bdf2``); empty without a history."""
-    last_dt: float = 0.0
-    """Length of the last step, s (``bdf2``); 0 without a history."""
-    wear_rate: Array = field(default_factory=lambda: np.zeros(0))
-    """(nt, np) linear wear rate du_w/dt at the end of the last step, m/s (``bdf2``: the
-    trapezoidal wear); empty without a history."""
-
-    @property
-    def has_history(self) -> bool:
-        """Whether the next step can be a BDF2 step (two earlier levels are known)."""
-        return self.last_dt > 0.0 and self.rho_h_before.size > 0
-
-    def without_history(self) -> SolverState:
-        """The same state with its time history dropped (the next step is backward
-        Euler)."""
-        zero = np.zeros(0)
-        return replace(
-            self,
-            rho_h_before=zero,
-            eccentricity_before=zero.copy(),
-            last_dt=0.0,
-            wear_rate=zero.copy(),
-        )
-
-    def to_arrays(self) -> dict[str, Array]:
-        """Plain arrays, for checkpoints (``np.savez``) and messages."""
-        return {
-            'steps': np.array(self.steps),
-            'eccentricity': self.eccentricity.copy(),
-            'eccentricity_rate': self.eccentricity_rate.copy(),
-            'pressure': self.pressure.copy(),
-            'pressure_rate': self.pressure_rate.copy(),
-            'rho_h': self.rho_h.copy(),
-            'wear_depth': self.wear_depth.copy(),
-            'jacobian': self.jacobian.copy(),
-            'last_load': self.last_load.copy(),
-            'last_omega': self.last_omega.copy(),
-            'substeps_used': np.array(self.substeps_used),
-            'wear_scale': np.array(self.wear_scale),
-            'time_scheme': np.array(self.time_scheme),
-            'rho_h_before': self.rho_h_before.copy(),
-            'eccentricity_before': self.eccentricity_before.copy(),
-            'last_dt': np.array(self.last_dt),
-            'wear_rate': self.wear_rate.copy(),
-        }
-
-    @classmethod
-    def from_arrays(cls, arrays: Mapping[str, ArrayLike]) -> SolverState:
-        """Inverse of :meth:`to_arrays`.
-
-        ``pressure_rate``, ``jacobian``, ``last_load`` and ``last_omega`` may be missing (a
-        checkpoint of an earlier version): the first two only speed up the next step (zero
-        rate, no factorisation to reuse); without the last two, substeps of the next step
-        hold its own load and omega. A state without ``time_scheme`` is backward Euler's;
-        one without the BDF2 history starts it with a backward-Euler step.
-        """
-        try:
-            pressure = np.array(arrays['pressure'], dtype=float)
-            rate = arrays.get('pressure_rate')
-            return cls(
-                steps=int(np.asarray(arrays['steps'])),
-                eccentricity=np.array(arrays['eccentricity'], dtype=float),
-                eccentricity_rate=np.array(arrays['eccentricity_rate'], dtype=float),
-                pressure=pressure,
-                pressure_rate=(
-                    np.zeros_like(pressure) if rate is None else np.array(rate, dtype=float)
-                ),
-                rho_h=np.array(arrays['rho_h'], dtype=float),
-                wear_depth=np.array(arrays['wear_depth'], dtype=float),
-                jacobian=np.array(arrays.get('jacobian', ()), dtype=float).ravel(),
-                last_load=_inputs(arrays, 'last_load'),
-                last_omega=_inputs(arrays, 'last_omega'),
-                substeps_used=int(np.asarray(arrays.get('substeps_used', 0))),
-                wear_scale=float(np.asarray(arrays.get('wear_scale', 0.0))),
-                time_scheme=str(np.asarray(arrays.get('time_scheme', 'euler'))),
-                rho_h_before=np.array(arrays.get('rho_h_before', ()), dtype=float),
-                eccentricity_before=np.array(
-                    arrays.get('eccentricity_before', ()), dtype=float
-                ).ravel(),
-                last_dt=float(np.asarray(arrays.get('last_dt', 0.0))),
-                wear_rate=np.array(arrays.get('wear_rate', ()), dtype=float),
-            )
-        except KeyError as exc:
-            msg = f'solver state is missing the array {exc.args[0]!r}'
-            raise ParameterError(msg) from None
-
-
-@dataclass(frozen=True)
-class StepResult:
-    """Answer of one time step (SI units; fields on the grid are (n_theta, n_phi))."""
-
-    eccentricity: Array
-    """(3,) dimensionless eccentricity n, cup frame."""
-    load: Array
-    """(3,) load integrated from p_t, eq. (26), N, cup frame."""
-    load_reference: Array | None
-    """(3,) prescribed load (inverse problem), N; None for the forward problem."""
-    pressure: Array
-    """Fluid pressure p, Pa."""
-    contact_pressure: Array
-    """Contact pressure p_c, Pa."""
-    film: Array
-    """Film thickness h, m."""
-    wear_depth: Array
-    """Accumulated linear wear u_w after this step, m."""
-    wear_volume: float
-    """Accumulated wear volume, eq. (26), m^3."""
-    wear_volume_increment: float
-    """Wear volume of this step, m^3."""
-    converged: bool
-    iterations: int
-    """Newton updates (the reference algorithm counts its pressure iterations)."""
-    linear_solves: int
-    """Solves with the Reynolds Jacobian."""
-    factorizations: int
-    """Sparse LU factorisations of the Reynolds Jacobian (a solve may reuse one)."""
-    pressure_residuals: tuple[float, ...]
-    load_residuals: tuple[float, ...]
-    substeps: int = 1
-    """Backward-Euler steps this sample was solved in (the accepted answer's)."""
-    substep_error: float = 0.0
-    """The adaptive controller's error estimate of the accepted answer over
-    ``Parameters.substep_tol`` (<= 1: within it); 0 without the controller."""
-    retries: int = 0
-    """Times the sample was solved again in more substeps after it did not converge
-    (:data:`RETRY_FACTORS`); 0 when the first attempt converged."""
-
-    @property
-    def total_pressure(self) -> Array:
-        """p_t = p + p_c, Pa."""
-        return self.pressure + self.contact_pressure
-
-    @property
-    def p_max(self) -> float:
-        """Peak total pressure, Pa."""
-        return float(np.max(self.total_pressure))
-
-    @property
-    def h_min(self) -> float:
-        """Minimum film thickness, m."""
-        return float(np.min(self.film))
-
-    @property
-    def full_film(self) -> bool:
-        """True when no node is in contact (full-film regime), False when mixed."""
-        return not bool(np.any(self.contact_pressure > 0.0))
 
 
 class Solver:
@@ -577,15 +388,6 @@ def _doubling_error(coarse: StepResult, fine: StepResult, wear_scale: float) -> 
     dV_f, dV_c = fine.wear_volume_increment, coarse.wear_volume_increment
     floor = max(0.01 * wear_scale, 1e-300)
     return max(n, abs(dV_f - dV_c) / max(abs(dV_f), floor))
-
-
-def _inputs(arrays: Mapping[str, ArrayLike], name: str) -> Array:
-    """A state's last input vector: (3,) or empty."""
-    v = np.array(arrays.get(name, ()), dtype=float).ravel()
-    if v.size not in (0, 3):
-        msg = f'solver state {name!r} has {v.size} values, not 3 (or none)'
-        raise ParameterError(msg)
-    return v
 
 
 def _vector(name: str, value: ArrayLike | None) -> Array:

@@ -25,7 +25,7 @@ from scipy.interpolate import RegularGridInterpolator
 
 from solver.errors import ParameterError
 from solver.grid import Grid
-from solver.solver import SolverState
+from solver.state import SolverState
 
 Array = NDArray[np.float64]
 

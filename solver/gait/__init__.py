@@ -4,7 +4,8 @@ A :class:`GaitCycle` holds one cycle sampled for the solver: hip-frame load (N) 
 angular velocity (rad/s) at each sample time, with where it came from.
 """
 
-from solver.gait.cycle import SOURCES, GaitCycle, cup_frame_inputs, make_cycle
+from solver.gait.cycle import SOURCES, cup_frame_inputs, make_cycle
+from solver.gait.record import GaitCycle
 from solver.gait.signals import PeriodicSignal
 
 __all__ = ['SOURCES', 'GaitCycle', 'PeriodicSignal', 'cup_frame_inputs', 'make_cycle']

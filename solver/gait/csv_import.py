@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from solver.errors import InputError
+from solver.gait.record import GaitCycle, default_data_dir, normal_angles
 from solver.gait.signals import PeriodicSignal
 
 Array = NDArray[np.float64]
@@ -56,8 +57,6 @@ class UserGait:
 
     def to_cycle(self, *, samples_per_cycle: int, cycles: int, period: float | None, side: str):
         """Treat the file's time span as one periodic cycle and sample it for the solver."""
-        from solver.gait.cycle import GaitCycle, _normal, default_data_dir
-
         t = self.time
         T_file = float(t[-1] - t[0])
         T = period or T_file
@@ -76,7 +75,7 @@ class UserGait:
             A = np.full((k.size, 3), np.nan)
             motion = 'file angular velocities'
         else:
-            ang = _normal(default_data_dir(), side)
+            ang = normal_angles(default_data_dir(), side)
             A = ang(s)
             W = ang(s, derivative=1)[:, [1, 2, 0]] / T
             motion = 'OpenSim normalised cycle (CC BY 3.0), resampled to the file phase'

@@ -9,7 +9,6 @@ angles follow the same anatomical signs, so a left hip reads exactly like a righ
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -18,6 +17,7 @@ from numpy.typing import NDArray
 
 from solver.errors import InputError
 from solver.frames import hip_to_cup, rotation_x, rotation_y, rotation_z
+from solver.gait.record import GaitCycle, default_data_dir, normal_angles
 from solver.gait.signals import PeriodicSignal
 from solver.gait.storage import read_storage
 from solver.parameters import Parameters
@@ -34,64 +34,6 @@ BODY_WEIGHT_SUBJECT01 = 72.6 * 9.80665
 """Body weight of OpenSim's subject01, N."""
 GRF_THRESHOLD = 20.0
 """Vertical ground force that marks heel strike, N."""
-
-
-BUNDLED_DATA_DIR = Path(__file__).resolve().parent / 'data' / 'opensim'
-"""The OpenSim files shipped with the package (CC BY 3.0, ``PROVENANCE.md`` beside them)."""
-
-
-def default_data_dir() -> Path:
-    """``$HIP_MEHL_DATA`` when set, else the OpenSim files shipped in the package
-    (:data:`BUNDLED_DATA_DIR`)."""
-    import os
-
-    env = os.environ.get('HIP_MEHL_DATA')
-    if env:
-        return Path(env)
-    return BUNDLED_DATA_DIR
-
-
-@dataclass(frozen=True)
-class GaitCycle:
-    """Hip load and motion sampled for the solver, hip frame, SI units."""
-
-    time: Array
-    """(k,) sample times from the first heel strike, s."""
-    load: Array
-    """(k, 3) force of the head on the cup, N."""
-    omega: Array
-    """(k, 3) angular velocity of the femur relative to the pelvis, rad/s."""
-    angles: Array
-    """(k, 3) flexion, adduction, rotation, rad."""
-    period: float
-    """Cycle period, s."""
-    side: str
-    source: str
-    description: str
-    licence: str
-    extra: dict[str, str] = field(default_factory=dict)
-
-    def samples(self, part: slice) -> GaitCycle:
-        """The same cycle cut to the samples ``part`` (e.g. ``slice(12)``: the first 12)."""
-        return replace(
-            self,
-            time=self.time[part],
-            load=self.load[part],
-            omega=self.omega[part],
-            angles=self.angles[part],
-        )
-
-    def metadata(self) -> dict[str, str]:
-        """Provenance as strings (for bag metadata)."""
-        return {
-            'source': self.source,
-            'description': self.description,
-            'licence': self.licence,
-            'side': self.side,
-            'period_s': repr(self.period),
-            'samples': str(self.time.size),
-            **self.extra,
-        }
 
 
 def heel_strikes(t: Array, vertical_force: Array, threshold: float = GRF_THRESHOLD) -> Array:
@@ -147,15 +89,6 @@ def _fit_window(t: Array, y: Array, t0: float, T: float, harmonics: int) -> Peri
     s = np.linspace(t0, t0 + T, 400)
     Y = np.stack([np.interp(s, t, y[:, c]) for c in range(y.shape[1])], 1)
     return PeriodicSignal.fit(s, Y, period=T, harmonics=harmonics)
-
-
-def _normal(data: Path, side: str) -> PeriodicSignal:
-    """Angles of the normalised cycle ``normal_gait_cycle.mot`` (t = 0..1)."""
-    tab = read_storage(data / 'normal_gait_cycle.mot')
-    s = 'r' if side == 'right' else 'l'
-    deg = np.pi / 180.0 if tab.in_degrees else 1.0
-    A = np.stack([tab.column(f'hip_{q}_{s}') for q in ('flexion', 'adduction', 'rotation')], 1)
-    return PeriodicSignal.fit(tab.column('time'), A * deg, period=1.0, harmonics=12)
 
 
 ISO_LOAD_KNOTS = (
@@ -248,7 +181,7 @@ def make_cycle(
         desc = 'OpenSim subject01 walk1: measured hip angles, model-computed hip load, right cycle'
         licence = OPENSIM_CREDIT
     elif source == 'opensim-normal':
-        angles_sig = _normal(data, side)
+        angles_sig = normal_angles(data, side)
         T = period or 1.1
         if load == 'subject01':
             _, ld, _, info = _subject01(data, 'right')

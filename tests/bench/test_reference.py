@@ -14,8 +14,10 @@ import pytest
 
 import bench.reference as reference
 import bench.reference_analysis as reference_analysis
-from bench.reference import Level, richardson, run_level, settled
+import bench.reference_records as records
+from bench.reference import run_level, settled
 from bench.reference_analysis import reference_cycle
+from bench.reference_records import Level, richardson
 
 
 def test_richardson_recovers_a_known_limit_and_order() -> None:
@@ -47,9 +49,9 @@ def test_settled_needs_two_small_changes_in_a_row() -> None:
 def test_the_committed_reference_loads_and_is_consistent() -> None:
     first = reference_cycle('first')
     n, p_max = np.asarray(first['n']), np.asarray(first['p_max'])
-    assert n.shape == (reference.SAMPLES_PER_CYCLE, 3) and p_max.shape == (70,)
+    assert n.shape == (records.SAMPLES_PER_CYCLE, 3) and p_max.shape == (70,)
     assert np.all(p_max > 1e6) and np.all(np.linalg.norm(n, axis=1) > 0.5)
-    data = json.loads((reference.RECORDS / 'subject01.json').read_text())
+    data = json.loads((records.RECORDS / 'subject01.json').read_text())
     wear = data['first']['wear']
     # the extrapolated value lies within its bar of the finest grid's
     assert abs(wear['value'] - wear['space']['values'][-1]) <= wear['error']
@@ -64,7 +66,7 @@ AMD EPYC); 1e-6 is far below any change of the model or of the scheme. On one ma
 resumed level is bit-identical to an uninterrupted one (asserted exactly)."""
 
 
-def same_record(a: reference.Record, b: reference.Record, rtol: float = RECORD_RTOL) -> bool:
+def same_record(a: records.Record, b: records.Record, rtol: float = RECORD_RTOL) -> bool:
     """Whether the cycle wear and the first cycle's n and p_max agree within ``rtol``."""
     k = min(len(a.cycle_wear), len(b.cycle_wear))
     pairs = [
@@ -78,10 +80,10 @@ def same_record(a: reference.Record, b: reference.Record, rtol: float = RECORD_R
 
 
 def test_the_record_comparison_takes_the_last_bit_and_not_a_change() -> None:
-    committed = reference.load_record('subject01', Level(21, 2))
+    committed = records.load_record('subject01', Level(21, 2))
     assert committed is not None
 
-    def nudged(change: Any) -> reference.Record:
+    def nudged(change: Any) -> records.Record:
         return dataclasses.replace(
             committed,
             first={**committed.first, 'p_max': change(np.array(committed.first['p_max']))},
@@ -94,9 +96,9 @@ def test_the_record_comparison_takes_the_last_bit_and_not_a_change() -> None:
 def test_a_coarse_level_regenerates_from_nothing_and_by_resuming(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    committed = reference.load_record('subject01', Level(21, 2))
+    committed = records.load_record('subject01', Level(21, 2))
     assert committed is not None and len(committed.cycle_wear) >= 2
-    monkeypatch.setattr(reference, 'RECORDS', tmp_path / 'records')
+    monkeypatch.setattr(records, 'RECORDS', tmp_path / 'records')
     monkeypatch.setattr(reference, 'CHECKPOINTS', tmp_path / 'states')
     log = (tmp_path / 'log.txt').open('w')
     run_level('subject01', Level(21, 2), max_cycles=1, tol=0.01, log=log)
@@ -104,7 +106,7 @@ def test_a_coarse_level_regenerates_from_nothing_and_by_resuming(
     assert same_record(again, committed)
     assert (tmp_path / 'states' / 'subject01-21x2.npz').is_file()
     # on this machine the resumed level is the uninterrupted one, to the bit
-    monkeypatch.setattr(reference, 'RECORDS', tmp_path / 'whole')
+    monkeypatch.setattr(records, 'RECORDS', tmp_path / 'whole')
     monkeypatch.setattr(reference, 'CHECKPOINTS', tmp_path / 'whole-states')
     whole = run_level('subject01', Level(21, 2), max_cycles=2, tol=0.01, log=log)
     assert whole.cycle_wear == again.cycle_wear
@@ -114,7 +116,7 @@ def test_a_coarse_level_regenerates_from_nothing_and_by_resuming(
 def test_a_bdf2_level_solves_for_its_periodic_state_and_resumes_to_the_bit(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    monkeypatch.setattr(reference, 'RECORDS', tmp_path / 'records')
+    monkeypatch.setattr(records, 'RECORDS', tmp_path / 'records')
     monkeypatch.setattr(reference, 'CHECKPOINTS', tmp_path / 'states')
     log = (tmp_path / 'log.txt').open('w')
     level = Level.parse('13b2')
@@ -122,12 +124,12 @@ def test_a_bdf2_level_solves_for_its_periodic_state_and_resumes_to_the_bit(
     run_level('subject01', level, max_cycles=3, tol=1e-3, log=log)
     resumed = run_level('subject01', level, max_cycles=8, tol=1e-3, log=log)
     monkeypatch.setattr(reference, 'CHECKPOINTS', tmp_path / 'whole')
-    monkeypatch.setattr(reference, 'RECORDS', tmp_path / 'whole-records')
+    monkeypatch.setattr(records, 'RECORDS', tmp_path / 'whole-records')
     whole = run_level('subject01', level, max_cycles=8, tol=1e-3, log=log)
     assert resumed.done and whole.done
     assert resumed.cycle_wear == whole.cycle_wear
     data = json.loads((tmp_path / 'records' / 'subject01-13b2.json').read_text())
-    assert data['time_scheme'] == 'bdf2' and data['parameters']['tol_N'] == reference.TIGHT['tol_N']
+    assert data['time_scheme'] == 'bdf2' and data['parameters']['tol_N'] == records.TIGHT['tol_N']
     assert data['periodic_mm3_per_year'] == pytest.approx(
         np.mean(data['cycle_wear_mm3_per_year'][-3:])
     )
@@ -136,7 +138,7 @@ def test_a_bdf2_level_solves_for_its_periodic_state_and_resumes_to_the_bit(
 def test_an_unsettled_level_goes_on_from_its_committed_state_in_another_checkout(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    monkeypatch.setattr(reference, 'RECORDS', tmp_path / 'records')
+    monkeypatch.setattr(records, 'RECORDS', tmp_path / 'records')
     monkeypatch.setattr(reference, 'CHECKPOINTS', tmp_path / 'states')
     monkeypatch.setattr(reference, 'KEPT', tmp_path / 'records' / 'states')
     log = (tmp_path / 'log.txt').open('w')
@@ -160,10 +162,9 @@ def test_an_unsettled_level_goes_on_from_its_committed_state_in_another_checkout
 def test_a_bdf2_level_starts_from_the_periodic_state_of_a_coarser_one(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    monkeypatch.setattr(reference, 'RECORDS', tmp_path / 'records')
+    monkeypatch.setattr(records, 'RECORDS', tmp_path / 'records')
     monkeypatch.setattr(reference, 'CHECKPOINTS', tmp_path / 'states')
     monkeypatch.setattr(reference, 'KEPT', tmp_path / 'records' / 'states')
-    monkeypatch.setattr(reference_analysis, 'RECORDS', tmp_path / 'records')
     log = (tmp_path / 'log.txt').open('w')
     coarse, fine = Level.parse('13b2'), Level.parse('17b2')
     with pytest.raises(SystemExit, match='13b2: no settled periodic state'):

@@ -13,7 +13,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 
 from hip_mehl_ros import convert
 from hip_mehl_ros.errors import HipMehlError
-from hip_mehl_ros.recorder import cdr_stamp_ns
+from hip_mehl_ros.recording.recorder import cdr_stamp_ns
 from hip_mehl_ros.typestore import typestore
 from solver import Parameters, Solver
 

@@ -58,7 +58,7 @@ def test_multigrid_newton_gives_the_default_answers_without_a_factorisation(
     assert r.counts.fallbacks == 0
     assert r.counts.iterations < 4 * r.counts.solves  # measured 2.4 per solve
     dn, dp, wear = _differences(r, default)
-    # #5's bounds are 1e-3, 1 % and 1 %; measured 6e-6, 3e-6 and 8e-6
+    # the fast-solver targets' bounds are 1e-3, 1 % and 1 %; measured 6e-6, 3e-6 and 8e-6
     assert dn < 1e-4
     assert dp < 1e-3
     assert wear < 1e-3

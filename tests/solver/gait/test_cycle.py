@@ -9,7 +9,8 @@ import pytest
 
 from solver import InputError, Parameters, hip_to_cup
 from solver.gait import PeriodicSignal, make_cycle
-from solver.gait.cycle import default_data_dir, heel_strikes, iso_load
+from solver.gait.cycle import heel_strikes, iso_load
+from solver.gait.record import default_data_dir
 from solver.gait.storage import read_storage
 
 

@@ -1,0 +1,35 @@
+"""``hip-mehl study``: the paper's studies (eq. (45), the clearance)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from hip_mehl_ros.errors import HipMehlError
+
+NAME = 'study'
+
+
+def add(sub: Any) -> None:
+    """Add the ``study`` subcommand and its arguments to ``sub`` (argparse subparsers)."""
+    st = sub.add_parser('study', help="the paper's studies")
+    ssub = st.add_subparsers(dest='study', required=True)
+    sc = ssub.add_parser('clearance', help='eq. (45) for c = 80, 100, 120, 140 um (Figs. 21-22)')
+    sc.add_argument('--grid', type=int, default=61, help='nodes a side, odd (default 61)')
+    sc.add_argument('--steps', type=int, default=20, help='time steps of the ramp (default 20)')
+    sc.add_argument('--out', type=Path, default=Path('results/clearance'))
+
+
+def run(args: argparse.Namespace) -> int:
+    from hip_mehl_ros.analysis.figures import clearance_figures
+    from solver.clearance import CLEARANCES, run_case, table
+
+    if args.grid < 5 or args.grid % 2 == 0 or args.steps < 1:
+        msg = f'--grid {args.grid} --steps {args.steps}: need an odd grid >= 5 and >= 1 step'
+        raise HipMehlError(msg)
+    cases = [run_case(c, args.grid, args.steps) for c in CLEARANCES]
+    print(table(cases))
+    for path in clearance_figures(cases, args.out):
+        print(f'wrote {path}')
+    return 0

@@ -1,0 +1,170 @@
+"""The node's parameters: what it declares, their defaults, and what each must be.
+
+The node declares every solver parameter (:class:`solver.Parameters`, Table 1's defaults but
+for the grid and time step of :data:`DEFAULT_SETTING`) and its own (:data:`NODE_DEFAULTS`).
+:data:`READ_ONLY` ones are fixed for the node's life; :func:`check` gives the reason a new
+value of one of the node's own is refused.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from collections.abc import Callable
+from dataclasses import fields
+from typing import Any
+
+from hip_mehl_ros.errors import HipMehlError
+from hip_mehl_ros.node.live_view import VIEW_FIELDS
+from solver import Parameters
+
+READ_ONLY = (
+    'n_theta',
+    'n_phi',
+    'grid_grading',
+    'band_theta_lo',
+    'band_theta_hi',
+    'band_phi_lo',
+    'band_phi_hi',
+    'start',
+    'qos_depth',
+    'wrench_topic',
+    'twist_topic',
+    'checkpoint',
+    'foxglove_port',
+    'pressure_image',
+    'solver_process',
+)
+"""Parameters fixed for the node's life (the grid, the subscriptions, the views)."""
+SOLVER_FIELDS = tuple(f.name for f in fields(Parameters))
+NODE_DEFAULTS: dict[str, Any] = {
+    'wrench_topic': '/hip/wrench',
+    'twist_topic': '/hip/twist',
+    'qos_depth': 1000,
+    'sync_tolerance': 0.0,
+    'first_dt': 1.1 / 70,
+    'cycle_period': 1.1,
+    'max_backlog': 100_000,
+    'max_dt': 0.25,
+    'checkpoint': '',
+    'checkpoint_every': 70,
+    'input_frame': 'hip',
+    'max_load': 20000.0,
+    'rest_omega': 0.05,
+    'rest_duration': 2.0,
+    'foxglove_port': -1,
+    'pressure_image': False,
+    'view_field': 'pressure',
+    'solver_process': False,
+}
+"""The node's own parameters: topics, QoS depth, pairing tolerance (s), dt of the first
+sample (s), the gait period used for the annual wear projection (s), the most paired
+samples that may wait for the solver, the longest gap between samples (s) still taken
+as one time step (a longer one is a dropout: the step after it uses ``first_dt``), the
+checkpoint file (empty: none) with the number of steps between its writes, the frame_id the
+inputs must carry, and the largest load magnitude taken (N; about 8 times a heavy person's
+weight, above the hip's in-vivo peaks of 2.5-9 times body weight): a sample beyond it is
+answered with an error and leaves the state alone; and what is a rest for the walking
+projection on ``/mehl/wear`` (:class:`~hip_mehl_ros.node.projection.WalkingProjection`): |omega|
+below ``rest_omega`` rad/s for at least ``rest_duration`` s; the live view: a Foxglove
+WebSocket on 127.0.0.1 at ``foxglove_port`` (-1: none, 0: any free port;
+:mod:`hip_mehl_ros.node.live_view`) and ``pressure_image``, the ``sensor_msgs/Image`` preview on
+``/mehl/pressure_image``; neither costs anything unless asked for; and ``solver_process``:
+the solver in a child process of its own (:mod:`hip_mehl_ros.node.solver_process`; ``hip-mehl
+node`` turns it on) instead of a thread of the node's, so that the callbacks never wait
+for the solver's hold of the interpreter lock."""
+
+
+def _seconds(value: Any) -> bool:
+    return isinstance(value, float) and math.isfinite(value) and value >= 0
+
+
+def _count(value: Any) -> bool:
+    return isinstance(value, int) and value >= 1
+
+
+NODE_CHECKS: dict[str, tuple[Callable[[Any], bool], str]] = {
+    'sync_tolerance': (_seconds, 'a non-negative number of seconds'),
+    'first_dt': (lambda v: _seconds(v) and v > 0, 'a positive number of seconds'),
+    'max_dt': (lambda v: _seconds(v) and v > 0, 'a positive number of seconds'),
+    'cycle_period': (lambda v: _seconds(v) and v > 0, 'a positive number of seconds'),
+    'max_backlog': (_count, 'a positive number of samples'),
+    'checkpoint_every': (_count, 'a positive number of samples'),
+    'max_load': (lambda v: _seconds(v) and v > 0, 'a positive force in newtons'),
+    'rest_omega': (lambda v: _seconds(v) and v > 0, 'a positive angular speed in rad/s'),
+    'rest_duration': (lambda v: _seconds(v) and v > 0, 'a positive number of seconds'),
+    'view_field': (
+        lambda v: v in VIEW_FIELDS,
+        "pressure, film or wear (what colours the live view's cup)",
+    ),
+    'foxglove_port': (
+        lambda v: isinstance(v, int) and -1 <= v <= 65535,
+        '-1 (off), 0 (any free port) or a port number',
+    ),
+    'input_frame': (lambda v: isinstance(v, str) and bool(v), 'a non-empty frame_id'),
+}
+"""What each checked node parameter must be: (test, description for the reason)."""
+DEFAULT_SETTING: dict[str, Any] = {'n_theta': 41, 'n_phi': 41, 'grid_grading': 2.0, 'substeps': 2}
+"""The node's and replay's default grid and time step (docs/accuracy.md, "Work
+against precision"): the setting that meets the accuracy floors of the converged
+reference at the least cost. The solver's own defaults (``solver.Parameters()``) stay the
+paper's Table 1 (100 x 100 nodes, one step per sample)."""
+DECLARED: dict[str, Any] = {**Parameters().to_dict(), **DEFAULT_SETTING, **NODE_DEFAULTS}
+"""Every parameter the node declares, with its default (which fixes its type)."""
+
+
+def unknown_parameter(
+    name: str, known: list[str] | None = None, what: str = 'node or solver'
+) -> str:
+    """The reason a parameter ``name`` is refused: not one the node declares (or of
+    ``known``, a ``what`` parameter), with the closest names."""
+    names = sorted(DECLARED) if known is None else known
+    close = difflib.get_close_matches(name, names, n=3, cutoff=0.6)
+    hint = f'; did you mean {" or ".join(close)}?' if close else ''
+    return f'{name}: not a {what} parameter{hint}'
+
+
+def as_declared(name: str, value: Any) -> Any:
+    """``value`` in the type the node declares for ``name``: an integer given for a
+    floating-point parameter (``clearance=1``) becomes a float; others pass unchanged."""
+    if isinstance(DECLARED.get(name), float) and type(value) is int:
+        return float(value)
+    return value
+
+
+def check(changes: dict[str, Any]) -> str | None:
+    """The reason the first value of ``changes`` that :data:`NODE_CHECKS` refuses is
+    refused (``name = value: must be ...``); None when all pass."""
+    for name, value in changes.items():
+        rule = NODE_CHECKS.get(name)
+        if rule is not None and not rule[0](value):
+            return f'{name} = {value!r}: must be {rule[1]}'
+    return None
+
+
+def declare(node: Any) -> None:
+    """Declare every parameter of :data:`DECLARED` on ``node`` (an rclpy Node, before it
+    takes callbacks) and check the node's own.
+
+    Raises
+    ------
+    HipMehlError
+        An override names a parameter the node does not declare (rclpy would drop it without
+        a word, and a mistyped name would run with the default; the node is destroyed), or
+        one of the node's own is out of its range.
+    """
+    from rcl_interfaces.msg import ParameterDescriptor
+    from rclpy.node import Node
+
+    given = getattr(node, '_parameter_overrides', {}) or {}
+    unknown = sorted(k for k in given if k not in DECLARED and k != 'use_sim_time')
+    if unknown:
+        msg = f'invalid node parameters: {unknown_parameter(unknown[0])}'
+        Node.destroy_node(node)
+        raise HipMehlError(msg)
+    for key, value in DECLARED.items():
+        node.declare_parameter(key, value, ParameterDescriptor(read_only=key in READ_ONLY))
+    reason = check({k: node.get_parameter(k).value for k in NODE_DEFAULTS})
+    if reason is not None:
+        msg = f'invalid node parameters: {reason}'
+        raise HipMehlError(msg)

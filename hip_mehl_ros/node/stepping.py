@@ -1,0 +1,148 @@
+"""One sample solved: what the node keeps about the stream it answers (the last stamp, the
+steps, the wear projections, the pace) and how a paired sample becomes a solver step.
+
+:class:`Stepper` has no ROS in it but the messages it reads; the node publishes what it
+returns (:class:`~hip_mehl_ros.node.answers.Step`) or the :class:`Unsolved` it raises.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from hip_mehl_ros import convert
+from hip_mehl_ros.errors import HipMehlError
+from hip_mehl_ros.node import checkpoint
+from hip_mehl_ros.node.answers import Step
+from hip_mehl_ros.node.inputs import cup_frame, time_step
+from hip_mehl_ros.node.pace import Pace
+from hip_mehl_ros.node.projection import WalkingProjection, WearProjection
+from solver import Parameters, SolverError
+
+
+class Settings(NamedTuple):
+    """The node parameters a step reads (:data:`~hip_mehl_ros.node.parameters.NODE_DEFAULTS`)."""
+
+    first_dt: float
+    max_dt: float
+    input_frame: str
+    max_load: float
+    cycle_period: float
+    rest_omega: float
+    rest_duration: float
+
+
+class Unsolved(NamedTuple):
+    """A sample that was not solved: the reason, and what was known of it."""
+
+    error: str
+    N_ref: Any
+    """(3,) the load in the cup frame, N (NaN when the sample was refused before it)."""
+    omega: Any
+    dt: float
+    start: float
+    """``time.perf_counter()`` when the attempt began."""
+
+
+class Stepper:
+    """The stream so far, and the step of the next sample.
+
+    Parameters
+    ----------
+    solver : Solver or SolverProcess
+        What solves (``step``, ``state``, ``restore``, ``parameters``).
+    """
+
+    def __init__(self, solver: Any) -> None:
+        self.solver = solver
+        self.last_ns: int | None = None
+        """Stamp of the last solved sample, ns."""
+        self.steps = 0
+        self.wear = WearProjection()
+        self.walking = WalkingProjection()
+        self.pace = Pace()
+
+    def solve(
+        self, wrench: Any, twist: Any, s: Settings, lag: float, backlog: int
+    ) -> Step | Unsolved:
+        """Solve the sample of ``wrench`` and ``twist`` (``lag``: how long it waited, s;
+        ``backlog``: samples still queued behind it): its :class:`Step`, or
+        :class:`Unsolved` when the sample is refused
+        (:func:`~hip_mehl_ros.node.inputs.cup_frame`) or the solver failed (then the
+        stream's state is as it was)."""
+        ns = convert.stamp_ns(wrench.header.stamp)
+        P: Parameters = self.solver.parameters
+        start = time.perf_counter()
+        dt, gap, dropout = time_step(ns, self.last_ns, s.first_dt, s.max_dt)
+        N_ref = omega = np.full(3, math.nan)
+        try:
+            N_ref, omega = cup_frame(wrench, twist, s.input_frame, s.max_load, P, self.last_ns)
+            result = self.solver.step(load=N_ref, omega=omega, dt=dt, after_gap=dropout)
+        except (HipMehlError, SolverError) as exc:
+            return Unsolved(f'{type(exc).__name__}: {exc}', N_ref, omega, dt, start)
+        self.last_ns = ns
+        self.steps += 1
+        note = 'converged'
+        if dropout:
+            note = (
+                f'converged; {gap:.3f} s since the previous sample is more than max_dt: a '
+                f'dropout, so this step took dt = first_dt = {s.first_dt:g} s and the wear of '
+                'the gap is not counted'
+            )
+        elapsed = time.perf_counter() - start
+        rtf = self.pace.update(elapsed, gap)
+        annual = self.wear.update(ns / 1e9, result.wear_volume, s.cycle_period)
+        walking = self.walking.update(
+            dt,
+            float(np.linalg.norm(omega)),
+            result.wear_volume,
+            s.cycle_period,
+            s.rest_omega,
+            s.rest_duration,
+        )
+        rests = self.walking.activity.rests
+        return Step(
+            ns, result, N_ref, omega, dt, elapsed, annual, walking, rests, dropout, note, lag,
+            rtf, backlog,
+        )  # fmt: skip
+
+    def resume(self, cp: checkpoint.Checkpoint, path: Any) -> None:
+        """Go on from a checkpoint (read from ``path``) written with the solver's parameters.
+
+        Raises
+        ------
+        HipMehlError
+            It was written with other solver parameters (named, with both values).
+        """
+        mine = self.solver.parameters.to_dict()
+        # a field that an older version did not have was at today's default then
+        theirs = {**Parameters().to_dict(), **cp.config.get('solver', {})}
+        differ = [
+            f'{k} = {theirs.get(k)!r} (node: {v!r})' for k, v in mine.items() if theirs.get(k) != v
+        ]
+        if differ:
+            msg = (
+                f'{path}: written with other solver parameters: '
+                + ', '.join(differ)
+                + '; start with the same parameters or another checkpoint file'
+            )
+            raise HipMehlError(msg)
+        self.solver.restore(cp.state)
+        self.last_ns = cp.last_ns
+        self.steps = cp.steps
+        self.wear = WearProjection(cp.wear_history)
+        self.walking = WalkingProjection(cp.activity)
+
+    def checkpoint(self, config: dict[str, Any]) -> checkpoint.Checkpoint:
+        """The stream so far as a checkpoint (with the node's ``config``)."""
+        return checkpoint.Checkpoint(
+            self.solver.state,
+            self.last_ns,
+            self.steps,
+            self.wear.history,
+            config,
+            self.walking.activity,
+        )

@@ -1,0 +1,133 @@
+"""Record topics into a rosbag2 MCAP directory, losslessly and without deserialising.
+
+Messages arrive serialised (``raw=True``) and are written as they are. The log time of a
+message with a header is its header stamp (read from the CDR bytes), so a results bag is
+the same whatever the wall clock did; other messages get the latest stamp seen.
+"""
+
+from __future__ import annotations
+
+import struct
+import time
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+
+from hip_mehl_ros.convert import message_class
+from hip_mehl_ros.recording.bags import open_writer
+from hip_mehl_ros.topics import (
+    CONFIG_TOPIC,
+    INPUT_DEPTH,
+    OUTPUT_TOPICS,
+    RECORDER_NAME,
+    TWIST_TOPIC,
+    TWIST_TYPE,
+    WRENCH_TOPIC,
+    WRENCH_TYPE,
+    latched,
+    reliable,
+)
+from hip_mehl_ros.typestore import typestore
+
+HEADERLESS = {'std_msgs/msg/String'}
+
+
+def recorded_topics(depth: int) -> dict[str, tuple[str, QoSProfile]]:
+    """Everything a run records: the two input topics and every output of the node."""
+    inputs = reliable(max(depth, INPUT_DEPTH))
+    topics = {WRENCH_TOPIC: (WRENCH_TYPE, inputs), TWIST_TOPIC: (TWIST_TYPE, inputs)}
+    for topic, kind in OUTPUT_TOPICS.items():
+        topics[topic] = (kind, latched() if topic == CONFIG_TOPIC else reliable(depth))
+    return topics
+
+
+def cdr_stamp_ns(raw: bytes) -> int:
+    """Header stamp of a serialised stamped message: the first field after the 4-byte
+    encapsulation (little- or big-endian CDR), ns."""
+    endian = '<' if raw[1] in (1, 3) else '>'
+    sec, nanosec = struct.unpack_from(f'{endian}iI', raw, 4)
+    return sec * 1_000_000_000 + nanosec
+
+
+CHUNK_SECONDS = 1.0
+"""The longest a written message waits in memory (s): the MCAP chunk in progress is closed
+and flushed to the file at least this often, as well as at 1 MiB, so a recording killed
+hard (SIGKILL, power loss) loses at most about this much (``bag repair`` recovers the
+rest)."""
+
+
+def close_chunk_if_due(writer: Any, last_close: float, now: float) -> float:
+    """Close and flush ``writer``'s pending MCAP chunk when it holds messages and
+    :data:`CHUNK_SECONDS` have passed since ``last_close`` (monotonic s); returns the time of
+    the last close. A writer without an MCAP chunk (another storage) is left alone."""
+    storage = getattr(writer, 'storage', None)
+    chunk = getattr(storage, 'chunk', None)
+    if now - last_close < CHUNK_SECONDS or chunk is None or not chunk.msgs:
+        return last_close
+    storage.close_chunk()  # type: ignore[union-attr]
+    storage.bio.flush()  # type: ignore[union-attr]
+    return now
+
+
+class Recorder(Node):
+    """Subscribes ``topics`` ({topic: (type, qos)}) and writes every message to ``path``."""
+
+    def __init__(
+        self,
+        path: str | Path,
+        topics: dict[str, tuple[str, QoSProfile]],
+        *,
+        context: Any = None,
+        custom_data: dict[str, str] | None = None,
+    ) -> None:
+        super().__init__(RECORDER_NAME, context=context)
+
+        self.path = Path(path)
+        self.counts: Counter[str] = Counter()
+        self._store = typestore()
+        self._writer = open_writer(self.path)
+        self._last_ns = 0
+        self._custom = dict(custom_data or {})
+        self._conns = {}
+        self._chunk_closed = time.monotonic()
+        self.create_timer(CHUNK_SECONDS, self._flush)
+        for topic, (kind, qos) in topics.items():
+            self._conns[topic] = self._writer.add_connection(topic, kind, typestore=self._store)
+            self.create_subscription(
+                message_class(kind), topic, self._callback(topic, kind), qos, raw=True
+            )
+
+    def _callback(self, topic: str, kind: str) -> Any:
+        conn = self._conns[topic]
+        stamped = kind not in HEADERLESS
+
+        def write(raw: bytes) -> None:
+            ns = cdr_stamp_ns(raw) if stamped else self._last_ns
+            self._last_ns = max(self._last_ns, ns)
+            self._writer.write(conn, ns, bytes(raw))
+            self.counts[topic] += 1
+            self._flush()
+
+        return write
+
+    def _flush(self) -> None:
+        if self._writer is not None:
+            self._chunk_closed = close_chunk_if_due(
+                self._writer, self._chunk_closed, time.monotonic()
+            )
+
+    def set_custom_data(self, key: str, value: str) -> None:
+        """Store ``key: value`` in the bag's metadata (written on :meth:`close`)."""
+        self._custom[key] = value
+
+    def close(self) -> None:
+        """Write metadata and close the bag (idempotent)."""
+        if self._writer is None:
+            return
+        for key, value in self._custom.items():
+            self._writer.set_custom_data(key, value)
+        self._writer.close()
+        self._writer = None

@@ -1,0 +1,367 @@
+"""``hip-mehl replay``: play a bag through the node and record inputs and outputs."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import shutil
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, TextIO
+
+import numpy as np
+
+from hip_mehl_ros.convert import stamp_ns
+from hip_mehl_ros.errors import HipMehlError
+from hip_mehl_ros.node.checkpoint import INITIAL_STATE, keep_initial_state
+from hip_mehl_ros.recording import bags
+from hip_mehl_ros.session import check_interrupt, ros_session
+from hip_mehl_ros.topics import TWIST_TOPIC, WRENCH_TOPIC
+from solver import annual_wear_rate
+from solver.reynolds import volume as wear_volume
+
+if TYPE_CHECKING:
+    from hip_mehl_ros.recording.player import Answers
+
+BEHIND_NOTE_S = 0.1
+"""A paced replay whose samples went out later than this says so."""
+DISCOVERY_TIMEOUT = 30.0
+DRAIN_TIMEOUT = 30.0
+
+
+@dataclass(frozen=True)
+class ReplaySummary:
+    """What a replay found (SI units)."""
+
+    out: Path
+    steps: int
+    failed: int
+    p_max: float
+    p_max_time: float
+    h_min: float
+    full_film_fraction: float
+    cycles: float
+    wear_volume: float
+    wear_per_cycle: float
+    annual_rate: float
+    """mm^3/year from the wear per cycle over the whole replay (eq. (44))."""
+    last_cycle_rate: float
+    """mm^3/year from the wear of the last full cycle (the last /mehl/wear projection). The
+    first cycle from rest wears several times more than the cycles of continuous walking
+    after it (docs/physics.md, "Wear over many cycles")."""
+    sample_period: float
+    """Median spacing of the input samples, s."""
+    substeps: int
+    """Backward-Euler steps per sample (``Parameters.substeps``): the wear depends on the
+    step (docs/physics.md, "Wear and the time step")."""
+    wall_time: float
+    start: str = 'dry'
+    """``Parameters.start`` of the run: ``dry`` is from rest (film drained under load)."""
+    grid: str = ''
+    """The grid, as ``Parameters.grid_description``."""
+    retries: int = 0
+    """Samples solved again in more substeps after their first attempt did not converge."""
+    unpaired: int = 0
+    """Stamps with a wrench and no twist or the reverse, answered as not solved."""
+    foreign: int = 0
+    """Samples in another frame than the input frame, answered as not solved."""
+    unanswered: int = 0
+    """Unpaired stamps after the bag's last pair: no later pair forms to answer them."""
+    time_scheme: str = 'euler'
+    """``Parameters.time_scheme``."""
+    rate: float | None = None
+    """The replay's ``--rate`` (None: as fast as the node answers)."""
+    behind_s: float = 0.0
+    """With a rate: the most a sample was published after its time, s."""
+
+    @property
+    def solved(self) -> int:
+        return self.steps - self.failed
+
+    def text(self) -> str:
+        return '\n'.join(
+            [
+                f'results:            {self.out}',
+                f'start:              {_START_TEXT.get(self.start, self.start)}',
+                f'grid:               {self.grid}',
+                f'steps:              {self.steps} answered: {self.solved} solved '
+                f'({self.retries} retried in more substeps), {self.failed} not solved'
+                + (
+                    f' ({self.unpaired} unpaired, {self.foreign} in another frame, '
+                    f'{self.failed - self.unpaired - self.foreign} failed)'
+                    if self.failed
+                    else ''
+                )
+                + (
+                    f'; {self.unanswered} unpaired at the end, unanswered'
+                    if self.unanswered
+                    else ''
+                ),
+                f'p_max:              {self.p_max / 1e6:.3f} MPa at t = {self.p_max_time:.4f} s',
+                f'h_min:              {self.h_min * 1e9:.2f} nm',
+                f'full-film fraction: {100 * self.full_film_fraction:.1f} % of steps',
+                f'wear:               {self.wear_volume * 1e9:.4e} mm^3 '
+                f'over {self.cycles:.2f} cycles '
+                f'({self.wear_per_cycle * 1e9:.4e} mm^3/cycle)',
+                f'annual wear rate:   {self.annual_rate:.3f} mm^3/year over the replay, '
+                f'{self.last_cycle_rate:.3f} in its last cycle',
+                f'time step:          {self.sample_period * 1e3:.2f} ms per sample, '
+                f'{self.substeps} {_SCHEME_TEXT.get(self.time_scheme, self.time_scheme)} '
+                'step(s) each (the wear depends on it)',
+                f'wall time:          {self.wall_time:.1f} s '
+                f'({self.wall_time / max(self.steps, 1):.3f} s/step)'
+                + ('' if self.rate is None else f' at --rate {self.rate:g}'),
+            ]
+            + (
+                [
+                    f'pace:               the node was slower than --rate {self.rate:g}: '
+                    f'samples went out up to {self.behind_s:.2f} s late (none was dropped)'
+                ]
+                if self.rate is not None and self.behind_s > BEHIND_NOTE_S
+                else []
+            )
+        )
+
+
+_SCHEME_TEXT = {'euler': 'backward-Euler', 'bdf2': 'BDF2'}
+_START_TEXT = {
+    'dry': 'dry (from rest: the film drained under the first load)',
+    'separated': 'separated (centred head: a squeeze film carries the first load)',
+}
+
+
+def traced(provenance: dict[str, str], key: str) -> str | None:
+    """``hip_mehl.<key>`` of an input bag, or of the input bag behind a results bag (whose
+    metadata keeps it as ``hip_mehl.input.<key>``, and a replay of that as
+    ``hip_mehl.input.input.<key>``): the nearest one in the chain of replays."""
+    prefix = 'hip_mehl.'
+    while True:
+        if prefix + key in provenance:
+            return provenance[prefix + key]
+        if not any(k.startswith(prefix + 'input.') for k in provenance):
+            return None
+        prefix += 'input.'
+
+
+def default_out(bag: Path) -> Path:
+    stamp = datetime.now(UTC).strftime('%Y%m%d-%H%M%S')
+    return Path('results') / f'{bag.name}-{stamp}'
+
+
+def replay(
+    bag: str | Path,
+    *,
+    out: str | Path | None = None,
+    overrides: dict[str, Any] | None = None,
+    progress: TextIO | None = sys.stderr,
+    window: int = 4,
+    resume: str | Path | None = None,
+    start_state: str | Path | None = None,
+    rate: float | None = None,
+) -> ReplaySummary:
+    """Replay ``bag`` through a fresh node; returns the summary.
+
+    ``overrides`` are node parameters (solver fields and the node's own). The results bag
+    holds the input topics, every output topic, ``/mehl/config`` and, in its metadata, the
+    configuration and the input bag's provenance.
+
+    ``resume`` is a node checkpoint (``--param checkpoint=...`` of a run that was stopped or
+    killed): the node continues from it, the samples it had solved are skipped, and the
+    checkpoint goes on being written. ``start_state`` is a state saved by ``hip-mehl
+    periodic --save-state``: the node starts from it (the walking state) instead of from
+    rest, and every sample of the bag is played; the results bag keeps it, so that its
+    replay starts from it too. ``rate`` plays the bag at that many times its recorded speed
+    (as ``ros2 bag play --rate``), e.g. to watch it live; without it the replay goes as
+    fast as the node answers. Pacing never drops a sample: where the node is slower than
+    the rate, the replay waits for it (:attr:`ReplaySummary.behind_s`).
+    """
+    if rate is not None and not (math.isfinite(rate) and rate > 0):
+        msg = f'--rate {rate!r}: must be a positive number (1 is the recorded speed)'
+        raise HipMehlError(msg)
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+
+    from hip_mehl_ros.node.mehl_node import MehlNode
+    from hip_mehl_ros.node.parameters import NODE_DEFAULTS
+    from hip_mehl_ros.recording.player import PACE_S, Player
+    from hip_mehl_ros.recording.recorder import Recorder, recorded_topics
+    from hip_mehl_ros.topics import STATE_TOPIC
+
+    bag = Path(bag)
+    samples = bags.read_inputs(bag)
+    if not any(x.paired for x in samples):
+        msg = f'{bag}: no samples (no stamp with both a wrench and a twist)'
+        raise HipMehlError(msg)
+    provenance = bags.custom_data(bag)
+    params = dict(overrides or {})
+    period = traced(provenance, 'period_s')
+    if 'cycle_period' not in params and period is not None:
+        params['cycle_period'] = float(period)
+    if 'first_dt' not in params and len(samples) > 1:
+        params['first_dt'] = (samples[1].stamp_ns - samples[0].stamp_ns) / 1e9
+    if 'max_dt' not in params and 'first_dt' in params:
+        # a bag sampled more coarsely than the default max_dt is not a string of dropouts
+        params['max_dt'] = max(float(NODE_DEFAULTS['max_dt']), 4.0 * float(params['first_dt']))
+    out = Path(out) if out is not None else default_out(bag)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    scratch = tempfile.TemporaryDirectory()
+    if resume is not None:
+        if not Path(resume).is_file():
+            msg = f'--resume {resume}: no such checkpoint'
+            raise HipMehlError(msg)
+        params['checkpoint'] = str(resume)
+    elif start_state is not None:
+        if not Path(start_state).is_file():
+            msg = f'--start-state {start_state}: no such file'
+            raise HipMehlError(msg)
+        params['checkpoint'] = shutil.copy(start_state, scratch.name)
+    elif (bag / INITIAL_STATE).exists() and 'checkpoint' not in params:
+        # the recording started from a checkpoint: so does its replay (a copy: the node
+        # writes its checkpoint when it stops)
+        params['checkpoint'] = shutil.copy(bag / INITIAL_STATE, scratch.name)
+    with scratch, ros_session() as (context, nodes):
+        overrides_ = [Parameter(k, value=v) for k, v in params.items()]
+        node = MehlNode(context=context, parameter_overrides=overrides_, live=False)
+        nodes.append(node)
+        depth = int(node.get_parameter('qos_depth').value)
+        topics = recorded_topics(depth)
+        custom = {f'hip_mehl.input.{k.removeprefix("hip_mehl.")}': v for k, v in provenance.items()}
+        custom['hip_mehl.input_bag'] = str(bag)
+        recorder = Recorder(out, topics, context=context, custom_data=custom)
+        nodes.append(recorder)
+        if node.resumed is not None:
+            keep_initial_state(out, node.resumed, recorder)
+            last = node.resumed.last_ns
+            samples = [x for x in samples if last is None or x.stamp_ns > last]
+            if not samples:
+                msg = f"{bag}: no sample after the checkpoint's last one ({last} ns)"
+                raise HipMehlError(msg)
+        steps_before, wear_before = node.steps, _wear_volume(node)
+        player = Player(samples, context=context, window=window, depth=depth, rate=rate)
+        nodes.append(player)
+        executor = SingleThreadedExecutor(context=context)
+        for n in nodes:
+            executor.add_node(n)
+        _wait(
+            executor,
+            lambda: player.connected() and all(recorder.count_publishers(t) > 0 for t in topics),
+            DISCOVERY_TIMEOUT,
+            'discovery of the node',
+        )
+        recorder.set_custom_data('hip_mehl.config', json.dumps(node.config(), sort_keys=True))
+        player.pump()
+        reported = 0
+        every = max(1, len(samples) // 20)
+        while not player.done:
+            executor.spin_once(timeout_sec=0.2 if rate is None else PACE_S)
+            check_interrupt()
+            if progress is not None and player.answered - reported >= every:
+                reported = player.answered
+                _progress(progress, player, start)
+        wrenches, twists = player.published
+        expected = {
+            WRENCH_TOPIC: wrenches,
+            TWIST_TOPIC: twists,
+            STATE_TOPIC: player.expected,
+            '/diagnostics': player.expected,
+            '/mehl/eccentricity': node.steps - steps_before,
+            '/mehl/pressure': node.steps - steps_before,
+            '/mehl/wear': node.steps - steps_before,
+        }
+        _wait(
+            executor,
+            lambda: all(recorder.counts[t] >= c for t, c in expected.items()),
+            DRAIN_TIMEOUT,
+            'the recorder to receive every message',
+        )
+        wall = time.perf_counter() - start
+        summary = _summary(out, player.answers, node, samples, wall, wear_before)
+        summary = dataclasses.replace(
+            summary, unanswered=player.unanswered, rate=rate, behind_s=player.behind_s
+        )
+        if start_state is not None:
+            summary = dataclasses.replace(summary, start=f'the saved state {start_state}')
+        fields = {k: (str(v) if isinstance(v, Path) else v) for k, v in summary.__dict__.items()}
+        recorder.set_custom_data('hip_mehl.summary', json.dumps(fields))
+        return summary
+
+
+def _wait(executor: Any, condition: Any, timeout: float, what: str) -> None:
+    end = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > end:
+            msg = f'timed out after {timeout:.0f} s waiting for {what}'
+            raise HipMehlError(msg)
+        executor.spin_once(timeout_sec=0.05)
+        check_interrupt()
+
+
+def _progress(stream: TextIO, player: Any, start: float) -> None:
+    n, total = player.answered, player.expected
+    last = player.answers.last
+    rate = (time.perf_counter() - start) / n
+    stream.write(
+        f'[{n:>5}/{total}] t = {stamp_ns(last.header.stamp) / 1e9:8.4f} s  '
+        f'p_max = {last.p_max / 1e6:7.3f} MPa  {rate:.3f} s/step  ETA {rate * (total - n):.0f} s\n'
+    )
+    stream.flush()
+
+
+def _wear_volume(node: Any) -> float:
+    """The node's accumulated wear volume, m^3."""
+    s = node.solver
+    return wear_volume(s.grid, s.parameters.cup_radius, s.state.wear_depth)
+
+
+def _summary(
+    out: Path,
+    answers: Answers,
+    node: Any,
+    samples: list[Any],
+    wall: float,
+    wear_before: float = 0.0,
+) -> ReplaySummary:
+    """The summary of a replay from its :class:`~hip_mehl_ros.recording.player.Answers`;
+    ``wear_before`` is the wear volume it started from (m^3, non-zero when it resumed from a
+    checkpoint)."""
+    period = float(node.get_parameter('cycle_period').value)
+    span = (samples[-1].stamp_ns - samples[0].stamp_ns) / 1e9 + float(
+        node.get_parameter('first_dt').value
+    )
+    cycles = span / period
+    volume = _wear_volume(node) - wear_before
+    per_cycle = volume / cycles if cycles > 0 else float('nan')
+    ok = answers.converged
+    return ReplaySummary(
+        out=out,
+        steps=answers.count,
+        failed=answers.count - ok,
+        p_max=answers.p_max,
+        p_max_time=answers.p_max_time,
+        h_min=answers.h_min,
+        full_film_fraction=answers.full_film / ok if ok else float('nan'),
+        cycles=cycles,
+        wear_volume=volume,
+        wear_per_cycle=per_cycle,
+        annual_rate=annual_wear_rate(per_cycle),
+        last_cycle_rate=float(node.annual_rate),
+        sample_period=(
+            float(np.median(np.diff([x.stamp_ns for x in samples]))) / 1e9
+            if len(samples) > 1
+            else float(node.get_parameter('first_dt').value)
+        ),
+        substeps=int(node.solver.parameters.substeps),
+        wall_time=wall,
+        start=str(node.solver.parameters.start),
+        grid=node.solver.parameters.grid_description,
+        retries=answers.retries,
+        unpaired=answers.unpaired,
+        foreign=answers.foreign,
+        time_scheme=str(node.solver.parameters.time_scheme),
+    )

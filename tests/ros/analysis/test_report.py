@@ -1,0 +1,169 @@
+"""``hip-mehl report``: every figure and the HTML page from a results bag (here one on a
+graded grid, replayed end to end), and clear errors for what is not a results bag."""
+
+from __future__ import annotations
+
+import struct
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hip_mehl_ros.analysis.report import FIGURES, report
+from hip_mehl_ros.cli import main
+from hip_mehl_ros.recording import bags
+from hip_mehl_ros.recording.replay import replay
+from solver import Parameters, Solver
+from solver.gait import make_cycle
+
+
+@pytest.fixture(scope='module')
+def graded_results(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    short = make_cycle('opensim-subject01', samples_per_cycle=70).samples(slice(6))
+    bag = bags.write_input_bag(short, tmp_path_factory.mktemp('bags') / 'short')
+    out = tmp_path_factory.mktemp('results') / 'graded'
+    overrides = {'n_theta': 13, 'n_phi': 15, 'grid_grading': 3.0}
+    summary = replay(bag, out=out, overrides=overrides, progress=None)
+    assert summary.steps == 6 and summary.failed == 0
+    assert summary.grid.startswith('13 x 15 graded 3')
+    return out
+
+
+def _png_size(path: Path) -> tuple[int, int]:
+    head = path.read_bytes()[:24]
+    assert head[:8] == b'\x89PNG\r\n\x1a\n'
+    w, h = struct.unpack('>II', head[16:24])
+    return int(w), int(h)
+
+
+def test_the_report_writes_every_figure_and_the_page_shows_them(
+    graded_results: Path, tmp_path: Path
+) -> None:
+    page = report(graded_results, tmp_path / 'report')
+    text = page.read_text()
+    for name in FIGURES:
+        w, h = _png_size(tmp_path / 'report' / f'{name}.png')
+        assert w >= 500 and h >= 300, name
+        assert f'src="{name}.png"' in text
+    assert 'grid_grading' in text and 'highest p_max' in text
+
+
+def test_a_graded_run_exports_its_true_node_angles(graded_results: Path) -> None:
+    d = bags.read_results(graded_results, fields=True)
+    g = Solver(Parameters(n_theta=13, n_phi=15, grid_grading=3.0)).grid
+    assert np.array_equal(d['theta'], g.theta) and np.array_equal(d['phi'], g.phi)
+
+
+def test_bad_input_is_named_without_a_traceback(
+    graded_results: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    inputs_only = bags.write_input_bag(
+        make_cycle('iso14242', samples_per_cycle=10), tmp_path / 'inputs'
+    )
+    assert main(['report', str(inputs_only)]) == 2
+    assert 'no /mehl/state topic; not a hip-mehl results bag' in capsys.readouterr().err
+    assert main(['report', str(tmp_path / 'missing')]) == 2
+    assert 'missing' in capsys.readouterr().err
+
+
+def test_study_clearance_prints_the_trends_and_writes_figs_21_22(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(['study', 'clearance', '--grid', '21', '--steps', '5', '--out', str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    rows = [line.split('|')[1:-1] for line in out.splitlines() if line.startswith('| ')][1:]
+    c = [float(r[0]) for r in rows]
+    p_max = [float(r[1]) for r in rows]
+    N_x = [float(r[2]) for r in rows]
+    assert c == [80.0, 100.0, 120.0, 140.0]
+    assert np.all(np.diff(p_max) > 0) and np.all(np.diff(N_x) < 0)  # the paper's trends
+    for name in ('clearance_profiles.png', 'clearance_loads.png'):
+        assert _png_size(tmp_path / name)[0] >= 500
+    assert main(['study', 'clearance', '--grid', '20']) == 2
+    assert 'need an odd grid' in capsys.readouterr().err
+
+
+@pytest.fixture(scope='module')
+def cycles_results(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """Three gait cycles at 20 samples per cycle on 9 x 9 nodes, from rest."""
+    cycle = make_cycle('opensim-subject01', samples_per_cycle=20, cycles=3)
+    bag = bags.write_input_bag(cycle, tmp_path_factory.mktemp('bags') / 'three')
+    out = tmp_path_factory.mktemp('results') / 'three'
+    summary = replay(bag, out=out, overrides={'n_theta': 9, 'n_phi': 9}, progress=None)
+    assert summary.failed == 0
+    return out
+
+
+def _render(page: Path, tmp_path: Path) -> None:
+    """Open the page in headless Chromium when it is installed (a screenshot with every
+    image loaded); parse it otherwise."""
+    import shutil
+    import subprocess
+    from html.parser import HTMLParser
+
+    class Images(HTMLParser):
+        def __init__(self) -> None:
+            super().__init__()
+            self.src: list[str] = []
+
+        def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+            if tag == 'img':
+                self.src.append(str(dict(attrs)['src']))
+
+    parser = Images()
+    parser.feed(page.read_text())
+    assert parser.src and all((page.parent / s).is_file() for s in parser.src)
+    chromium = shutil.which('chromium')
+    if chromium is None:
+        return
+    shot = tmp_path / 'page.png'
+    subprocess.run(
+        [
+            chromium,
+            '--headless',
+            '--no-sandbox',
+            '--disable-gpu',
+            '--disable-background-networking',
+            '--disable-component-update',
+            '--disable-sync',
+            '--no-first-run',
+            f'--user-data-dir={tmp_path / "chromium"}',
+            f'--screenshot={shot}',
+            '--window-size=1100,3000',
+            page.resolve().as_uri(),
+        ],
+        check=True,
+        capture_output=True,
+        timeout=120,
+    )
+    w, h = _png_size(shot)
+    assert (w, h) == (1100, 3000)
+
+
+def test_a_run_of_cycles_gets_every_figure_and_the_cycle_bars(
+    cycles_results: Path, graded_results: Path, tmp_path: Path
+) -> None:
+    from hip_mehl_ros.analysis.report import CAPTIONS
+
+    for results, figures in ((graded_results, FIGURES), (cycles_results, (*FIGURES, 'cycles'))):
+        out = tmp_path / results.name
+        page = report(results, out)
+        text = page.read_text()
+        for name in figures:
+            w, h = _png_size(out / f'{name}.png')
+            assert w >= 500 and h >= 300, name
+            assert f'src="{name}.png"' in text and CAPTIONS[name].split(' ')[0] in text
+        assert ('cycles.png' in text) == (results is cycles_results)
+        _render(page, tmp_path / f'render-{results.name}')
+
+
+def test_the_cycle_bars_are_the_wear_of_each_cycle(cycles_results: Path) -> None:
+    from hip_mehl_ros.analysis.report import _cycle_wear, _period
+
+    d = bags.read_results(cycles_results)
+    period = _period(cycles_results)
+    assert period is not None
+    wear = _cycle_wear(d, d['t'] - d['t'][0], period)
+    assert wear.size == 3
+    assert wear.sum() == pytest.approx(np.nanmax(d['wear_volume']), rel=1e-9)
+    assert wear[0] > wear[1] > 0  # from rest, the first cycle wears most
