@@ -21,6 +21,13 @@ wear by the trapezoidal rule. ``bdf2`` takes a backward-Euler step where there i
 history: the first step, after a restore without one, after a dropout of the input, and
 where a step grows by more than :data:`solver.solver.BDF2_MAX_RATIO`."""
 
+PREDICTORS = ('rate', 'cycle')
+"""Where the Newton iteration of a step starts: ``rate`` (the default) extrapolates the last
+step's pressure and eccentricity by their rates; ``cycle`` starts from the converged answer
+of the step of the gait's earlier cycle whose inputs match this step's, corrected by the
+change since (:mod:`solver.predictor`), and falls back to ``rate`` where none matches. The
+answer is the same to the solver's tolerances; only the updates it takes differ."""
+
 STARTS = ('dry', 'separated')
 """``dry`` (the default): the joint starts from rest, its film drained under the first load,
 the head at the dry-contact position of that load. ``separated``: the head starts centred
@@ -128,6 +135,9 @@ class Parameters:
     :data:`TIME_SCHEMES`."""
     algorithm: str = 'coupled'
     """``'coupled'`` or ``'reference'`` (the paper's nested Newton)."""
+    predictor: str = 'rate'
+    """Start of the coupled algorithm's iteration: ``'rate'`` or ``'cycle'``
+    (:data:`PREDICTORS`)."""
     start: str = 'dry'
     """Initial state: ``'dry'`` (from rest, the film drained under load: the head at the
     dry-contact position of the first load) or ``'separated'`` (centred head, the paper's)."""
@@ -197,6 +207,8 @@ class Parameters:
             _fail('algorithm', self.algorithm, f'must be one of {ALGORITHMS}')
         if self.time_scheme not in TIME_SCHEMES:
             _fail('time_scheme', self.time_scheme, f'must be one of {TIME_SCHEMES}')
+        if self.predictor not in PREDICTORS:
+            _fail('predictor', self.predictor, f'must be one of {PREDICTORS}')
         if self.start not in STARTS:
             _fail('start', self.start, f'must be one of {STARTS}')
 

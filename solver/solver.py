@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from solver import predictor
 from solver.closed_form import dry_eccentricity
 from solver.coupled import solve_coupled
 from solver.errors import ConvergenceError, ParameterError
@@ -282,13 +283,27 @@ class Solver:
             prob = StepProblem(P, g, s.wear_depth, rho_h_old, n_old, w, dt / a0)
         else:
             prob = StepProblem(P, g, s.wear_depth, s.rho_h, s.eccentricity, w, dt)
+        memory, k = None, None
         if N_ref is not None:
             # trial eccentricity n^(0) of eq. (43): extrapolated from the last step's rate.
             # Starting at n^(0) = n^(k-1) would sit on the cusp that the Cross law puts into
             # F(n) where the sliding speed vanishes (omega = 0, e_dot = 0).
-            trials = (s.eccentricity + s.eccentricity_rate * dt, s.eccentricity)
+            trials: tuple[Array, ...] = (s.eccentricity + s.eccentricity_rate * dt, s.eccentricity)
             if P.algorithm == 'coupled':
                 predicted = np.clip(s.pressure + s.pressure_rate * dt, 0.0, P.pressure_cap)
+                if P.predictor == 'cycle':
+                    memory = _memory(s, g.shape)
+                    k = predictor.key(
+                        N_ref,
+                        w,
+                        s.last_load if s.last_load.size else N_ref,
+                        s.last_omega if s.last_omega.size else w,
+                    )
+                    i = predictor.match(memory, s.clock + dt, k)
+                    if i is not None:
+                        p_start, n_start = predictor.start(memory, i, s.pressure, s.eccentricity)
+                        predicted = np.clip(p_start, 0.0, P.pressure_cap)
+                        trials = (n_start, *trials)
                 if self._factor is None and s.jacobian.size:
                     self._factor = factorize(g, s.jacobian)
                 sol = solve_coupled(prob, N_ref, trials, s.pressure, predicted, self._factor)
@@ -320,7 +335,17 @@ class Solver:
             last_load=np.zeros(0) if N_ref is None else N_ref.copy(),
             last_omega=w.copy(),
             time_scheme=P.time_scheme,
+            clock=s.clock + dt,
         )
+        if memory is not None and k is not None:
+            m = predictor.remember(memory, s.clock + dt, k, sol.p, sol.n)
+            self._state = replace(
+                self._state,
+                memory_t=m.t,
+                memory_inputs=m.inputs,
+                memory_pressure=m.pressure,
+                memory_n=m.eccentricity,
+            )
         if P.time_scheme == 'bdf2':
             self._state = replace(
                 self._state,
@@ -375,6 +400,13 @@ def grid_for(P: Parameters) -> Grid:
     theta = graded_nodes(P.n_theta, P.grid_grading, P.band_theta_lo, P.band_theta_hi)
     phi = graded_nodes(P.n_phi, P.grid_grading, P.band_phi_lo, P.band_phi_hi)
     return make_grid(P.n_theta, P.n_phi, theta, phi)
+
+
+def _memory(s: SolverState, shape: tuple[int, int]) -> predictor.Memory:
+    """The cycle predictor's memory of ``s`` (empty when it has none for this grid)."""
+    if s.memory_pressure.shape[1:] != shape:
+        return predictor.empty(shape)
+    return predictor.Memory(s.memory_t, s.memory_inputs, s.memory_pressure, s.memory_n)
 
 
 def _doubling_error(coarse: StepResult, fine: StepResult, wear_scale: float) -> float:

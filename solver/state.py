@@ -61,6 +61,19 @@ class SolverState:
     wear_rate: Array = field(default_factory=lambda: np.zeros(0))
     """(nt, np) linear wear rate du_w/dt at the end of the last step, m/s (``bdf2``: the
     trapezoidal wear); empty without a history."""
+    clock: float = 0.0
+    """Time stepped so far, s (the clock of the memory)."""
+    memory_t: Array = field(default_factory=lambda: np.zeros(0))
+    """(m,) times of the entries of the cycle predictor's memory, s on :attr:`clock`
+    (:mod:`solver.predictor`; empty with ``predictor = 'rate'``)."""
+    memory_inputs: Array = field(default_factory=lambda: np.zeros((0, 12)))
+    """(m, 12) their inputs (:func:`solver.predictor.key`)."""
+    memory_pressure: NDArray[np.float32] = field(
+        default_factory=lambda: np.zeros((0, 0, 0), np.float32)
+    )
+    """(m, nt, np) their converged fluid pressure, Pa, single precision."""
+    memory_n: Array = field(default_factory=lambda: np.zeros((0, 3)))
+    """(m, 3) their converged n."""
 
     @property
     def has_history(self) -> bool:
@@ -99,6 +112,11 @@ class SolverState:
             'eccentricity_before': self.eccentricity_before.copy(),
             'last_dt': np.array(self.last_dt),
             'wear_rate': self.wear_rate.copy(),
+            'clock': np.array(self.clock),
+            'memory_t': self.memory_t.copy(),
+            'memory_inputs': self.memory_inputs.copy(),
+            'memory_pressure': self.memory_pressure.copy(),
+            'memory_n': self.memory_n.copy(),
         }
 
     @classmethod
@@ -109,7 +127,8 @@ class SolverState:
         checkpoint of an earlier version): the first two only speed up the next step (zero
         rate, no factorisation to reuse); without the last two, substeps of the next step
         hold its own load and omega. A state without ``time_scheme`` is backward Euler's;
-        one without the BDF2 history starts it with a backward-Euler step.
+        one without the BDF2 history starts it with a backward-Euler step; one without the
+        cycle predictor's memory starts it empty.
         """
         try:
             pressure = np.array(arrays['pressure'], dtype=float)
@@ -136,6 +155,17 @@ class SolverState:
                 ).ravel(),
                 last_dt=float(np.asarray(arrays.get('last_dt', 0.0))),
                 wear_rate=np.array(arrays.get('wear_rate', ()), dtype=float),
+                clock=float(np.asarray(arrays.get('clock', 0.0))),
+                memory_t=np.array(arrays.get('memory_t', ()), dtype=float).ravel(),
+                memory_inputs=np.array(
+                    arrays.get('memory_inputs', np.zeros((0, 12))), dtype=float
+                ).reshape(-1, 12),
+                memory_pressure=np.array(
+                    arrays.get('memory_pressure', np.zeros((0, 0, 0))), dtype=np.float32
+                ),
+                memory_n=np.array(arrays.get('memory_n', np.zeros((0, 3))), dtype=float).reshape(
+                    -1, 3
+                ),
             )
         except KeyError as exc:
             msg = f'solver state is missing the array {exc.args[0]!r}'

@@ -11,7 +11,8 @@ The nodal fields are interpolated bilinearly in (theta, phi), rho h as log rho h
 the thin film of the loaded zone is interpolated in relative terms and stays positive), the
 pressure clipped at 0. Both grids have their rim nodes at 0 and pi, so the rim values carry
 over exactly. The factorised Jacobian belongs to its grid and is dropped (the first update on
-the target grid factorises afresh).
+the target grid factorises afresh), and so is the cycle predictor's memory (it fills again
+over a cycle).
 """
 
 from __future__ import annotations
@@ -76,6 +77,13 @@ def transfer(state: SolverState, source: Grid, target: Grid) -> SolverState:
     """
     out: dict[str, Any] = {'jacobian': np.zeros(0)}
     same = np.array_equal(source.theta, target.theta) and np.array_equal(source.phi, target.phi)
+    if not same:
+        out |= {
+            'memory_t': np.zeros(0),
+            'memory_inputs': np.zeros((0, 12)),
+            'memory_pressure': np.zeros((0, 0, 0), np.float32),
+            'memory_n': np.zeros((0, 3)),
+        }
     for name in FIELDS:
         F = getattr(state, name)
         if F.size == 0 or same:

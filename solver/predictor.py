@@ -1,0 +1,115 @@
+"""The start of a step from the gait's earlier cycle (``Parameters.predictor = 'cycle'``).
+
+Walking repeats. A step whose inputs (the load and the angular velocity, with those of the
+step before, so that loading and unloading through the same load are told apart) match
+those of a step about one gait cycle earlier has nearly that step's answer. The memory
+holds the converged pressure and eccentricity of the steps of the last :data:`MEMORY_S`
+seconds with their inputs; a new step starts from the entry whose inputs are nearest to
+its own, if it is at least :data:`MIN_AGE_S` old and within :data:`MATCH_TOL`, corrected
+by the change since:
+
+    p^(0) = p_i + (p_last - p_(i-1)),      n^(0) = n_i + (n_last - n_(i-1)),
+
+where ``i - 1`` is the entry before the match and ``last`` the step just taken. In an
+exactly periodic state ``p_last = p_(i-1)`` and the start is the answer of one cycle
+earlier. Only the start changes; the converged answer is the solver's, to its tolerances.
+
+The memory is part of :class:`~solver.state.SolverState` (so that a resumed run starts its
+steps where the uninterrupted one does); the pressures are kept in single precision, which
+is plenty for a start and halves the memory (about 1.2 MB at 41 x 41 and 140 steps a
+cycle).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+MEMORY_S = 2.0
+"""Seconds of past steps the memory keeps: one gait cycle of up to about 2 s."""
+MIN_AGE_S = 0.5
+"""The youngest entry a step may start from, s (the recent past is the rate predictor's)."""
+MATCH_TOL = 0.05
+"""The largest input distance of a match (:func:`distance`)."""
+LOAD_SCALE_N = 50.0
+"""Loads below this do not shrink the scale of the load distance, N."""
+OMEGA_SCALE = 0.2
+"""Angular speeds below this do not shrink the scale of the speed distance, rad/s."""
+
+
+class Memory(NamedTuple):
+    """The memory of past steps (all arrays share their first axis, oldest first)."""
+
+    t: Array
+    """(m,) the time of each entry on the memory's clock, s."""
+    inputs: Array
+    """(m, 12) load N (3), angular velocity rad/s (3), and the same of the step before."""
+    pressure: NDArray[np.float32]
+    """(m, nt, np) converged fluid pressure, Pa."""
+    eccentricity: Array
+    """(m, 3) converged n."""
+
+
+def empty(shape: tuple[int, int]) -> Memory:
+    """A memory with no entries for a grid of ``shape``."""
+    return Memory(
+        np.zeros(0), np.zeros((0, 12)), np.zeros((0, *shape), np.float32), np.zeros((0, 3))
+    )
+
+
+def key(N: Array, w: Array, N_before: Array, w_before: Array) -> Array:
+    """(12,) the inputs a step is matched by."""
+    return np.concatenate([N, w, N_before, w_before])
+
+
+def distance(inputs: Array, k: Array) -> Array:
+    """(m,) the distance of each memory entry's inputs from ``k``: the largest of the
+    relative distances of the loads (over |N| of ``k``, at least :data:`LOAD_SCALE_N`) and
+    of the angular velocities (over |w|, at least :data:`OMEGA_SCALE`)."""
+    sN = max(float(np.linalg.norm(k[0:3])), LOAD_SCALE_N)
+    sw = max(float(np.linalg.norm(k[3:6])), OMEGA_SCALE)
+    d = inputs - k
+    parts = [
+        np.linalg.norm(d[:, 0:3], axis=1) / sN,
+        np.linalg.norm(d[:, 3:6], axis=1) / sw,
+        np.linalg.norm(d[:, 6:9], axis=1) / sN,
+        np.linalg.norm(d[:, 9:12], axis=1) / sw,
+    ]
+    out: Array = np.max(np.stack(parts), axis=0)
+    return out
+
+
+def match(memory: Memory, clock: float, k: Array) -> int | None:
+    """The index of the entry a step with inputs ``k`` at ``clock`` s starts from (one with
+    an entry before it), or None."""
+    old = np.flatnonzero(memory.t <= clock - MIN_AGE_S)
+    old = old[old >= 1]
+    if old.size == 0:
+        return None
+    d = distance(memory.inputs[old], k)
+    j = int(np.argmin(d))
+    return int(old[j]) if d[j] <= MATCH_TOL else None
+
+
+def start(memory: Memory, i: int, p_last: Array, n_last: Array) -> tuple[Array, Array]:
+    """The start of a step from entry ``i``: its pressure and n corrected by the change
+    since the entry before it, to the last step's ``p_last`` (Pa) and ``n_last``."""
+    p = memory.pressure[i].astype(float) + (p_last - memory.pressure[i - 1].astype(float))
+    n = memory.eccentricity[i] + (n_last - memory.eccentricity[i - 1])
+    return p, n
+
+
+def remember(memory: Memory, t: float, k: Array, p: Array, n: Array) -> Memory:
+    """``memory`` with the step at ``t`` s (inputs ``k``, its converged p and n) added and
+    the entries older than :data:`MEMORY_S` dropped."""
+    keep = memory.t > t - MEMORY_S
+    return Memory(
+        np.append(memory.t[keep], t),
+        np.vstack([memory.inputs[keep], k[None]]),
+        np.concatenate([memory.pressure[keep], p[None].astype(np.float32)]),
+        np.vstack([memory.eccentricity[keep], n[None]]),
+    )

@@ -1,0 +1,98 @@
+"""The start of a step from the gait's earlier cycle (``predictor = 'cycle'``)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+
+from solver import ParameterError, Parameters, Solver, SolverState
+from solver import predictor as pr
+from solver.gait import cup_frame_inputs
+
+TIGHT: dict[str, Any] = {'tol_N': 1e-4, 'tol_p': 1e-6}
+
+
+def _memory(m: int, shape: tuple[int, int] = (5, 5)) -> pr.Memory:
+    mem = pr.empty(shape)
+    for i in range(m):
+        k = pr.key(
+            np.array([0.0, 1000.0 + 100.0 * i, 0.0]),
+            np.array([0.0, 0.0, 1.0]),
+            np.zeros(3),
+            np.zeros(3),
+        )
+        mem = pr.remember(mem, 0.1 * i, k, np.full(shape, float(i)), np.array([0.0, i, 0.0]))
+    return mem
+
+
+def test_a_match_must_be_old_enough_near_enough_and_have_an_entry_before_it() -> None:
+    mem = _memory(10)  # entries at 0.0 ... 0.9 s, loads 1000 ... 1900 N
+    k = pr.key(np.array([0.0, 1310.0, 0.0]), np.array([0.0, 0.0, 1.0]), np.zeros(3), np.zeros(3))
+    assert pr.match(mem, 0.9, k) == 3  # 0.6 s old
+    assert pr.match(mem, 0.7, k) is None  # entry 3 is 0.4 s old; the older ones are 8 % off
+    far = pr.key(np.array([0.0, 2500.0, 0.0]), np.array([0.0, 0.0, 1.0]), np.zeros(3), np.zeros(3))
+    assert pr.match(mem, 5.0, far) is None
+    first = pr.key(
+        np.array([0.0, 1000.0, 0.0]), np.array([0.0, 0.0, 1.0]), np.zeros(3), np.zeros(3)
+    )
+    assert pr.match(mem, 5.0, first) is None  # entry 0 has none before it; entry 1 is 10 % off
+
+
+def test_the_start_is_the_match_corrected_by_the_change_since() -> None:
+    mem = _memory(6)
+    p, n = pr.start(mem, 4, np.full((5, 5), 7.0), np.array([0.0, 2.0, 0.0]))
+    assert np.all(p == 4.0 + (7.0 - 3.0)) and np.allclose(n, [0.0, 4.0 + 2.0 - 3.0, 0.0])
+
+
+def test_the_memory_keeps_the_last_seconds_only() -> None:
+    mem = _memory(3)
+    k = pr.key(np.ones(3), np.ones(3), np.ones(3), np.ones(3))
+    later = pr.remember(mem, 0.1 + pr.MEMORY_S, k, np.zeros((5, 5)), np.zeros(3))
+    assert list(later.t) == [0.2, 0.1 + pr.MEMORY_S]
+    assert later.pressure.dtype == np.float32 and later.pressure.shape == (2, 5, 5)
+
+
+def _cycles(P: Parameters, cycles: int) -> tuple[list[Any], Solver]:
+    N, W, dt = cup_frame_inputs(P, samples_per_cycle=40)
+    s = Solver(P)
+    out = [[s.step(load=N[k], omega=W[k], dt=dt) for k in range(len(N))] for _ in range(cycles)]
+    return out, s
+
+
+def test_an_identical_cycle_takes_fewer_updates_and_gives_the_same_answers() -> None:
+    setting = {'n_theta': 17, 'n_phi': 17, 'substeps': 2, **TIGHT}
+    rate, _ = _cycles(Parameters(**setting), 3)
+    cycle, _ = _cycles(Parameters(**setting, predictor='cycle'), 3)
+    updates = [sum(r.iterations for r in c) for c in (rate[-1], cycle[-1])]
+    assert updates[1] < 0.8 * updates[0]
+    # the first cycle has no earlier one: the same steps as the rate predictor's
+    assert [r.iterations for r in cycle[0]] == [r.iterations for r in rate[0]]
+    for a, b in zip(rate[-1], cycle[-1], strict=True):
+        scale = np.linalg.norm(a.eccentricity)
+        assert np.linalg.norm(a.eccentricity - b.eccentricity) <= 1e-3 * scale
+        assert b.p_max == pytest.approx(a.p_max, rel=2e-3)
+    wear = [sum(r.wear_volume_increment for r in c[-1]) for c in (rate, cycle)]
+    assert wear[1] == pytest.approx(wear[0], rel=1e-2)
+
+
+def test_a_state_with_its_memory_resumes_to_the_bit() -> None:
+    P = Parameters(n_theta=13, n_phi=13, substeps=2, predictor='cycle')
+    N, W, dt = cup_frame_inputs(P, samples_per_cycle=30)
+    s = Solver(P)
+    for k in range(len(N)):
+        s.step(load=N[k], omega=W[k], dt=dt)
+    saved = SolverState.from_arrays(s.state.to_arrays())
+    assert saved.memory_t.size > 0 and saved.memory_pressure.shape[1:] == (13, 13)
+    a = [s.step(load=N[k], omega=W[k], dt=dt) for k in range(10)]
+    t = Solver(P)
+    t.restore(saved)
+    b = [t.step(load=N[k], omega=W[k], dt=dt) for k in range(10)]
+    assert all(np.array_equal(x.pressure, y.pressure) for x, y in zip(a, b, strict=True))
+    assert [x.iterations for x in a] == [y.iterations for y in b]
+
+
+def test_an_unknown_predictor_is_refused_by_name() -> None:
+    with pytest.raises(ParameterError, match=r"predictor.*'cycles'.*rate.*cycle"):
+        Parameters(predictor='cycles')
