@@ -26,8 +26,10 @@ from bench.reference_records import Extrapolation, Level, Record, load_record, r
 
 _COARSE = (Level(41, 8), Level(57, 8), Level(81, 8))
 _TIME_81 = (Level(81, 2), Level(81, 4), Level(81, 8))
-_BDF2_SPACE = (Level(81, 2, 'bdf2'), Level(121, 2, 'bdf2'), Level(161, 2, 'bdf2'))
-_BDF2_TIME = (Level(81, 2, 'bdf2'), Level(81, 4, 'bdf2'), Level(81, 8, 'bdf2'))
+_BDF2_SPACE = (Level(121, 2, 'bdf2'), Level(161, 2, 'bdf2'), Level(241, 2, 'bdf2'))
+_BDF2_TIME = (Level(161, 2, 'bdf2'), Level(161, 4, 'bdf2'), Level(161, 8, 'bdf2'))
+_BDF2_SPACE_81 = (Level(81, 2, 'bdf2'), Level(121, 2, 'bdf2'), Level(161, 2, 'bdf2'))
+_BDF2_TIME_81 = (Level(81, 2, 'bdf2'), Level(81, 4, 'bdf2'), Level(81, 8, 'bdf2'))
 SERIES: dict[str, dict[str, tuple[tuple[Level, ...], tuple[Level, ...]]]] = {
     'subject01': {
         'first': (
@@ -35,6 +37,7 @@ SERIES: dict[str, dict[str, tuple[tuple[Level, ...], tuple[Level, ...]]]] = {
             (Level(161, 2), Level(161, 4), Level(161, 8)),
         ),
         'periodic': (_BDF2_SPACE, _BDF2_TIME),
+        'periodic_81': (_BDF2_SPACE_81, _BDF2_TIME_81),
         'periodic_euler': (_COARSE, _TIME_81),
     },
     'iso': {'first': (_COARSE, _TIME_81), 'periodic': (_COARSE, _TIME_81)},
