@@ -1,8 +1,9 @@
 """Time per sample of solver settings in the periodic state, against the sample period.
 
-    python -m bench.live [--settings 17s1,21s1,21s2,25g2s1,31g2s1,31g2s2,41g2s2] [--cycles 3]
+    python -m bench.live [--settings 17s1,21s1,21s2,31g2s2,41g2s2,41g2s2n0.001c] [--cycles 3]
 
-Each setting (``N[gR]sK``: N x N nodes, graded R, K backward-Euler steps per sample) plays
+Each setting (as :class:`bench.precision.Setting`: ``N[gR][sK][nTOL][b][c][T]``, e.g.
+``41g2s2`` or the default ``41g2s2n0.001c``) plays
 subject01 at 70 samples per cycle from rest for ``--cycles`` cycles (the last close to the
 periodic state) in this process, and prints the median and p95 wall time per sample of the
 last cycle and whether they fit in the sample period (17.6 ms). Timings on a shared
@@ -12,7 +13,6 @@ machine: compare within one run.
 from __future__ import annotations
 
 import argparse
-import re
 import sys
 import time
 
@@ -22,15 +22,11 @@ SAMPLES = 70
 
 
 def measure(text: str, cycles: int) -> tuple[float, float]:
-    from solver import Parameters, Solver
+    from bench.precision import Setting
+    from solver import Solver
     from solver.gait import cup_frame_inputs
 
-    m = re.fullmatch(r'(\d+)(?:g([0-9.]+))?s(\d+)', text)
-    if m is None:
-        msg = f'setting {text!r}: expected N[gR]sK, e.g. 41g2s2'
-        raise SystemExit(msg)
-    n, g, k = m.groups()
-    P = Parameters(n_theta=int(n), n_phi=int(n), grid_grading=float(g or 1.0), substeps=int(k))
+    P = Setting.parse(text).parameters()
     N, W, dt = cup_frame_inputs(P, samples_per_cycle=SAMPLES)
     s = Solver(P)
     ts: list[float] = []
@@ -46,7 +42,7 @@ def measure(text: str, cycles: int) -> tuple[float, float]:
 
 def main(argv: list[str] | None = None) -> int:
     a = argparse.ArgumentParser(prog='python -m bench.live', description=__doc__)
-    a.add_argument('--settings', default='17s1,21s1,21s2,25g2s1,31g2s1,31g2s2,41g2s2')
+    a.add_argument('--settings', default='17s1,21s1,21s2,25g2s1,31g2s1,31g2s2,41g2s2,41g2s2n0.001c')
     a.add_argument('--cycles', type=int, default=3)
     args = a.parse_args(argv)
     period = 1235.0 / SAMPLES

@@ -4,13 +4,15 @@
     python -m bench.precision [--settings 21,31,41,61,41s4,41g3,61g3s2,100r]
                               [--max-cycles 30] [--out build/precision] [--rescore]
 
-A setting is ``N[gR][sK][tTOL][b][T][r]``: N x N nodes, graded ``R`` into the loaded band
-(``Parameters.grid_grading``; uniform without ``g``), ``K`` substeps per sample (1 without
-``s``; with ``t`` the least of the adaptive time step), ``TOL`` the adaptive time step's
-tolerance (``Parameters.substep_tol``; fixed substeps without ``t``), ``b`` for BDF2
-(``time_scheme='bdf2'``), ``T`` for the reference's tight solver tolerances, and ``r`` for the
-paper's nested algorithm (``algorithm="reference"``; its warm-up cycles run with the default
-algorithm, which converges to the same fixed point, and only the timed cycles with the
+A setting is ``N[gR][sK][tTOL][nTOL][b][c][T][r]``: N x N nodes, graded ``R`` into the
+loaded band (``Parameters.grid_grading``; uniform without ``g``), ``K`` substeps per sample
+(1 without ``s``; with ``t`` the least of the adaptive time step), ``TOL`` the adaptive time
+step's tolerance (``Parameters.substep_tol``; fixed substeps without ``t``), ``n`` the load
+tolerance (``Parameters.tol_N``; Table 1's without ``n``), ``b`` for BDF2
+(``time_scheme='bdf2'``), ``c`` for the cycle predictor (``predictor='cycle'``), ``T`` for
+the reference's tight solver tolerances, and ``r`` for the paper's nested algorithm
+(``algorithm="reference"``; its warm-up cycles run with the default algorithm, which
+converges to the same fixed point, and only the timed cycles with the
 nested one). ``100r`` is the paper's setting.
 
 Each setting plays subject01 at 70 samples per cycle from rest (``start='dry'``): the first
@@ -54,19 +56,24 @@ class Setting(NamedTuple):
     """``Parameters.time_scheme`` (``b`` in the name: ``bdf2``)."""
     tight: bool = False
     """The reference's tight solver tolerances (:data:`bench.reference_records.TIGHT`; ``T``)."""
+    tol_N: float = 0.0
+    """``Parameters.tol_N`` (``n`` in the name); 0: Table 1's."""
+    predictor: str = 'rate'
+    """``Parameters.predictor`` (``c`` in the name: ``cycle``)."""
 
     @classmethod
     def parse(cls, text: str) -> Setting:
         m = re.fullmatch(
-            r'(\d+)(?:g([0-9.]+))?(?:s(\d+))?(?:t([0-9.e-]+))?(b?)(T?)(r?)', text.strip()
+            r'(\d+)(?:g([0-9.]+))?(?:s(\d+))?(?:t([0-9.e-]+))?(?:n([0-9.e-]+))?(b?)(c?)(T?)(r?)',
+            text.strip(),
         )
         if m is None:
             msg = (
-                f'setting {text!r}: expected N[gR][sK][tTOL][b][T][r], e.g. 41, 41g3s4, '
-                '41t0.02, 41g2s2b, 100r'
+                f'setting {text!r}: expected N[gR][sK][tTOL][nTOL][b][c][T][r], e.g. 41, '
+                '41g3s4, 41t0.02, 41g2s2b, 41g2s2n0.001c, 100r'
             )
             raise SystemExit(msg)
-        n, g, k, t, b, T, r = m.groups()
+        n, g, k, t, tn, b, c, T, r = m.groups()
         algorithm = 'reference' if r else 'coupled'
         return cls(
             int(n),
@@ -76,6 +83,8 @@ class Setting(NamedTuple):
             float(t or 0.0),
             'bdf2' if b else 'euler',
             bool(T),
+            float(tn or 0.0),
+            'cycle' if c else 'rate',
         )
 
     @property
@@ -85,13 +94,18 @@ class Setting(NamedTuple):
         t = f't{self.tol:g}' if self.tol else ''
         b = 'b' if self.scheme == 'bdf2' else ''
         T = 'T' if self.tight else ''
-        return f'{self.nodes}{g}{k}{t}{b}{T}{"r" if self.algorithm == "reference" else ""}'
+        n = f'n{self.tol_N:g}' if self.tol_N else ''
+        c = 'c' if self.predictor == 'cycle' else ''
+        r = 'r' if self.algorithm == 'reference' else ''
+        return f'{self.nodes}{g}{k}{t}{n}{b}{c}{T}{r}'
 
     @property
     def family(self) -> str:
         g = f'graded {self.grading:g}' if self.grading != 1.0 else 'uniform'
         scheme = ', BDF2' if self.scheme == 'bdf2' else ''
         scheme += ', tight tolerances' if self.tight else ''
+        scheme += f', tol_N {self.tol_N:g}' if self.tol_N else ''
+        scheme += ', cycle predictor' if self.predictor == 'cycle' else ''
         if self.tol:
             return f'{g}, adaptive step (tol {self.tol:g}){scheme}, {self.algorithm}'
         return f'{g}, {self.substeps} step(s)/sample{scheme}, {self.algorithm}'
@@ -100,6 +114,7 @@ class Setting(NamedTuple):
         from bench.reference_records import TIGHT
         from solver import Parameters
 
+        extra: dict[str, Any] = {'tol_N': self.tol_N} if self.tol_N else {}
         return Parameters(
             n_theta=self.nodes,
             n_phi=self.nodes,
@@ -108,7 +123,9 @@ class Setting(NamedTuple):
             substep_tol=self.tol,
             algorithm=algorithm or self.algorithm,
             time_scheme=self.scheme,
+            predictor=self.predictor,
             **(TIGHT if self.tight else {}),
+            **extra,
         )
 
 

@@ -104,11 +104,22 @@ NODE_CHECKS: dict[str, tuple[Callable[[Any], bool], str]] = {
     'input_frame': (lambda v: isinstance(v, str) and bool(v), 'a non-empty frame_id'),
 }
 """What each checked node parameter must be: (test, description for the reason)."""
-DEFAULT_SETTING: dict[str, Any] = {'n_theta': 41, 'n_phi': 41, 'grid_grading': 2.0, 'substeps': 2}
-"""The node's and replay's default grid and time step (docs/accuracy.md, "Work
-against precision"): the setting that meets the accuracy floors of the converged
-reference at the least cost. The solver's own defaults (``solver.Parameters()``) stay the
-paper's Table 1 (100 x 100 nodes, one step per sample)."""
+DEFAULT_SETTING: dict[str, Any] = {
+    'n_theta': 41,
+    'n_phi': 41,
+    'grid_grading': 2.0,
+    'substeps': 2,
+    'predictor': 'cycle',
+    'tol_N': 1e-3,
+}
+"""The default setting of the node, replay, ``wear-rate`` and ``periodic`` (docs/accuracy.md,
+"Work against precision"; docs/benchmarks.md): 41 x 41 nodes graded 2 into the loaded band,
+2 backward-Euler steps per sample, each step started from the matching step of the gait's
+last cycle (``predictor='cycle'``), the load converged to 1e-3. The cycle predictor halves
+the updates of a walking stream; with it, Table 1's load tolerance (1e-2) would let each
+cycle keep the last one's load error, and the periodic wear would drift by 14 %; at 1e-3 it
+is the rate predictor's within 0.7 %. The solver's own defaults (``solver.Parameters()``)
+stay the paper's Table 1 (100 x 100 nodes, one step per sample, 1e-2)."""
 DECLARED: dict[str, Any] = {**Parameters().to_dict(), **DEFAULT_SETTING, **NODE_DEFAULTS}
 """Every parameter the node declares, with its default (which fixes its type)."""
 

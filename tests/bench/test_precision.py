@@ -20,7 +20,12 @@ def test_settings_parse_and_name_themselves() -> None:
     bdf2 = Setting.parse('41g2s2bT')
     assert bdf2.name == '41g2s2bT' and 'BDF2' in bdf2.family
     assert bdf2.parameters().time_scheme == 'bdf2' and bdf2.parameters().tol_N == 1e-4
-    with pytest.raises(SystemExit, match=r"setting '41x41': expected N\[gR\]\[sK\]\[tTOL\]\[b\]"):
+    default = Setting.parse('41g2s2n0.001c')
+    assert default.name == '41g2s2n0.001c' and 'cycle predictor' in default.family
+    P = default.parameters()
+    assert (P.predictor, P.tol_N, P.substeps, P.grid_grading) == ('cycle', 1e-3, 2, 2.0)
+    expected = r"setting '41x41': expected N\[gR\]\[sK\]\[tTOL\]\[nTOL\]\[b\]\[c\]"
+    with pytest.raises(SystemExit, match=expected):
         Setting.parse('41x41')
 
 

@@ -62,7 +62,7 @@ def test_a_state_of_another_setting_is_refused_by_name(
     _, state = found
     rc = main(['replay', str(BAG), '--grid', '15x15', '--start-state', str(state), '--quiet'])
     assert rc == 2
-    assert 'tol_N = 0.0001 (node: 0.01)' in capsys.readouterr().err
+    assert 'tol_N = 0.0001 (node: 0.001)' in capsys.readouterr().err
 
 
 @pytest.mark.parametrize(

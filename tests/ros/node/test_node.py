@@ -181,7 +181,7 @@ def test_a_wrong_frame_and_an_overload_are_answered_and_change_nothing(setup) ->
     assert not overload.converged and 'above max_load = 20000 N' in overload.error
     after = node.solver.state.to_arrays()
     assert all(np.array_equal(before[k], after[k]) for k in before)
-    probe.send(1_047_100_000, [0.0, 0.0, 0.0], OMEGA)  # swing: no load at all is fine
+    probe.send(1_047_100_000, [0.0, 150.0, 0.0], OMEGA)  # the next sample steps on
     spin.until(lambda: len(probe.got['/mehl/state']) == 4)
     assert probe.got['/mehl/state'][-1].converged
 
