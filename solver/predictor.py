@@ -22,10 +22,13 @@ cycle).
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
+
+from solver.state import SolverState
 
 Array = NDArray[np.float64]
 
@@ -112,4 +115,32 @@ def remember(memory: Memory, t: float, k: Array, p: Array, n: Array) -> Memory:
         np.vstack([memory.inputs[keep], k[None]]),
         np.concatenate([memory.pressure[keep], p[None].astype(np.float32)]),
         np.vstack([memory.eccentricity[keep], n[None]]),
+    )
+
+
+def of_state(s: SolverState, shape: tuple[int, int]) -> Memory:
+    """The memory a state carries (empty when it has none for a grid of ``shape``)."""
+    if s.memory_pressure.shape[1:] != shape:
+        return empty(shape)
+    return Memory(s.memory_t, s.memory_inputs, s.memory_pressure, s.memory_n)
+
+
+def lookup(
+    s: SolverState, shape: tuple[int, int], N: Array, w: Array, dt: float
+) -> tuple[Memory, Array, tuple[Array, Array] | None]:
+    """The memory of ``s``, the inputs of a step of ``dt`` s from it to the load ``N`` (N)
+    with the angular velocity ``w`` (rad/s), and that step's start (p Pa, n) from the
+    matching entry, or None where none matches."""
+    memory = of_state(s, shape)
+    k = key(N, w, s.last_load if s.last_load.size else N, s.last_omega if s.last_omega.size else w)
+    i = match(memory, s.clock + dt, k)
+    return memory, k, None if i is None else start(memory, i, s.pressure, s.eccentricity)
+
+
+def remembered(s: SolverState, memory: Memory, k: Array, p: Array, n: Array) -> SolverState:
+    """The state ``s`` just stepped to (its clock the step's end), with that step (inputs
+    ``k``, converged p and n) added to ``memory``."""
+    m = remember(memory, s.clock, k, p, n)
+    return replace(
+        s, memory_t=m.t, memory_inputs=m.inputs, memory_pressure=m.pressure, memory_n=m.eccentricity
     )

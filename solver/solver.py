@@ -292,18 +292,10 @@ class Solver:
             if P.algorithm == 'coupled':
                 predicted = np.clip(s.pressure + s.pressure_rate * dt, 0.0, P.pressure_cap)
                 if P.predictor == 'cycle':
-                    memory = _memory(s, g.shape)
-                    k = predictor.key(
-                        N_ref,
-                        w,
-                        s.last_load if s.last_load.size else N_ref,
-                        s.last_omega if s.last_omega.size else w,
-                    )
-                    i = predictor.match(memory, s.clock + dt, k)
-                    if i is not None:
-                        p_start, n_start = predictor.start(memory, i, s.pressure, s.eccentricity)
-                        predicted = np.clip(p_start, 0.0, P.pressure_cap)
-                        trials = (n_start, *trials)
+                    memory, k, found = predictor.lookup(s, g.shape, N_ref, w, dt)
+                    if found is not None:
+                        predicted = np.clip(found[0], 0.0, P.pressure_cap)
+                        trials = (found[1], *trials)
                 if self._factor is None and s.jacobian.size:
                     self._factor = factorize(g, s.jacobian)
                 sol = solve_coupled(prob, N_ref, trials, s.pressure, predicted, self._factor)
@@ -338,14 +330,7 @@ class Solver:
             clock=s.clock + dt,
         )
         if memory is not None and k is not None:
-            m = predictor.remember(memory, s.clock + dt, k, sol.p, sol.n)
-            self._state = replace(
-                self._state,
-                memory_t=m.t,
-                memory_inputs=m.inputs,
-                memory_pressure=m.pressure,
-                memory_n=m.eccentricity,
-            )
+            self._state = predictor.remembered(self._state, memory, k, sol.p, sol.n)
         if P.time_scheme == 'bdf2':
             self._state = replace(
                 self._state,
@@ -400,13 +385,6 @@ def grid_for(P: Parameters) -> Grid:
     theta = graded_nodes(P.n_theta, P.grid_grading, P.band_theta_lo, P.band_theta_hi)
     phi = graded_nodes(P.n_phi, P.grid_grading, P.band_phi_lo, P.band_phi_hi)
     return make_grid(P.n_theta, P.n_phi, theta, phi)
-
-
-def _memory(s: SolverState, shape: tuple[int, int]) -> predictor.Memory:
-    """The cycle predictor's memory of ``s`` (empty when it has none for this grid)."""
-    if s.memory_pressure.shape[1:] != shape:
-        return predictor.empty(shape)
-    return predictor.Memory(s.memory_t, s.memory_inputs, s.memory_pressure, s.memory_n)
 
 
 def _doubling_error(coarse: StepResult, fine: StepResult, wear_scale: float) -> float:

@@ -33,7 +33,7 @@ def time_step(ns: int, last_ns: int | None, first_dt: float, max_dt: float) -> T
 
 
 def cup_frame(
-    wrench: Any, twist: Any, frame: str, max_load: float, P: Parameters, last_ns: int | None
+    wrench: Any, twist: Any, frame: str, max_load: float, P: Parameters
 ) -> tuple[Any, Any]:
     """The load (3,) N and angular velocity (3,) rad/s of a paired sample in the cup frame
     (eq. (1)-(2) with ``P``'s cup orientation).
@@ -42,8 +42,8 @@ def cup_frame(
     ------
     HipMehlError
         The messages do not carry ``frame`` or finite values
-        (:func:`~hip_mehl_ros.convert.sample_from_messages`), the load is above
-        ``max_load`` N, or the stamp does not follow ``last_ns``.
+        (:func:`~hip_mehl_ros.convert.sample_from_messages`), or the load is above
+        ``max_load`` N.
     """
     ns = convert.stamp_ns(wrench.header.stamp)
     sample = convert.sample_from_messages(wrench, twist, frame)
@@ -56,7 +56,12 @@ def cup_frame(
         raise HipMehlError(msg)
     N_ref = hip_to_cup(sample.force, P.inclination, P.anteversion)
     omega = hip_to_cup(sample.omega, P.inclination, P.anteversion)
+    return N_ref, omega
+
+
+def check_order(ns: int, last_ns: int | None) -> None:
+    """Raise HipMehlError when the stamp ``ns`` does not follow ``last_ns`` (None: the
+    first sample)."""
     if last_ns is not None and ns <= last_ns:
         msg = f'stamp {ns} ns does not follow the previous sample ({last_ns} ns)'
         raise HipMehlError(msg)
-    return N_ref, omega

@@ -17,7 +17,7 @@ from hip_mehl_ros import convert
 from hip_mehl_ros.errors import HipMehlError
 from hip_mehl_ros.node import checkpoint
 from hip_mehl_ros.node.answers import Step
-from hip_mehl_ros.node.inputs import cup_frame, time_step
+from hip_mehl_ros.node.inputs import check_order, cup_frame, time_step
 from hip_mehl_ros.node.pace import Pace
 from hip_mehl_ros.node.projection import WalkingProjection, WearProjection
 from solver import Parameters, SolverError
@@ -71,7 +71,8 @@ class Stepper:
         """Solve the sample of ``wrench`` and ``twist`` (``lag``: how long it waited, s;
         ``backlog``: samples still queued behind it): its :class:`Step`, or
         :class:`Unsolved` when the sample is refused
-        (:func:`~hip_mehl_ros.node.inputs.cup_frame`) or the solver failed (then the
+        (:func:`~hip_mehl_ros.node.inputs.cup_frame`, a stamp out of order) or the solver
+        failed (then the
         stream's state is as it was)."""
         ns = convert.stamp_ns(wrench.header.stamp)
         P: Parameters = self.solver.parameters
@@ -79,7 +80,8 @@ class Stepper:
         dt, gap, dropout = time_step(ns, self.last_ns, s.first_dt, s.max_dt)
         N_ref = omega = np.full(3, math.nan)
         try:
-            N_ref, omega = cup_frame(wrench, twist, s.input_frame, s.max_load, P, self.last_ns)
+            N_ref, omega = cup_frame(wrench, twist, s.input_frame, s.max_load, P)
+            check_order(ns, self.last_ns)
             result = self.solver.step(load=N_ref, omega=omega, dt=dt, after_gap=dropout)
         except (HipMehlError, SolverError) as exc:
             return Unsolved(f'{type(exc).__name__}: {exc}', N_ref, omega, dt, start)

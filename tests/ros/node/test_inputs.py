@@ -9,7 +9,7 @@ import pytest
 from geometry_msgs.msg import TwistStamped, WrenchStamped
 
 from hip_mehl_ros.errors import HipMehlError
-from hip_mehl_ros.node.inputs import cup_frame, time_step
+from hip_mehl_ros.node.inputs import check_order, cup_frame, time_step
 from solver import Parameters, hip_to_cup
 
 
@@ -35,7 +35,7 @@ def test_the_first_sample_and_a_dropout_take_first_dt() -> None:
 def test_a_sample_goes_into_the_cup_frame_of_the_parameters() -> None:
     P = Parameters(inclination=math.radians(50.0), anteversion=math.radians(10.0))
     w, t = _messages(1_000_000_000, (100.0, -1500.0, 200.0))
-    N, omega = cup_frame(w, t, 'hip', 20000.0, P, None)
+    N, omega = cup_frame(w, t, 'hip', 20000.0, P)
     expected = hip_to_cup(np.array([100.0, -1500.0, 200.0]), P.inclination, P.anteversion)
     assert np.allclose(N, expected)
     assert np.isclose(np.linalg.norm(omega), np.linalg.norm([0.1, 0.2, 1.5]))
@@ -45,10 +45,11 @@ def test_an_overload_a_wrong_frame_and_a_stale_stamp_are_refused_by_name() -> No
     P = Parameters()
     w, t = _messages(2_000_000_000, (0.0, -30000.0, 0.0))
     with pytest.raises(HipMehlError, match=r'above max_load = 20000 N'):
-        cup_frame(w, t, 'hip', 20000.0, P, None)
+        cup_frame(w, t, 'hip', 20000.0, P)
     w, t = _messages(2_000_000_000, (0.0, -1000.0, 0.0), frame='femur')
     with pytest.raises(HipMehlError, match='femur'):
-        cup_frame(w, t, 'hip', 20000.0, P, None)
-    w, t = _messages(2_000_000_000, (0.0, -1000.0, 0.0))
+        cup_frame(w, t, 'hip', 20000.0, P)
     with pytest.raises(HipMehlError, match='does not follow the previous sample'):
-        cup_frame(w, t, 'hip', 20000.0, P, 2_000_000_000)
+        check_order(2_000_000_000, 2_000_000_000)
+    check_order(2_000_000_001, 2_000_000_000)
+    check_order(5, None)
