@@ -144,3 +144,47 @@ def remembered(s: SolverState, memory: Memory, k: Array, p: Array, n: Array) -> 
     return replace(
         s, memory_t=m.t, memory_inputs=m.inputs, memory_pressure=m.pressure, memory_n=m.eccentricity
     )
+
+
+def last_time(s: SolverState) -> float:
+    """The time of the newest memory entry of ``s``, s (-inf without one)."""
+    return float(s.memory_t[-1]) if s.memory_t.size else -np.inf
+
+
+def since(s: SolverState, t: float) -> SolverState:
+    """``s`` with its memory cut to the entries newer than ``t`` s (those the steps after a
+    state whose newest entry is at ``t`` added): what a solver in another process sends
+    back, instead of the whole memory, with every answer (:func:`merged` rebuilds it)."""
+    new = s.memory_t > t
+    return replace(
+        s,
+        memory_t=s.memory_t[new],
+        memory_inputs=s.memory_inputs[new],
+        memory_pressure=s.memory_pressure[new],
+        memory_n=s.memory_n[new],
+    )
+
+
+def merged(old: SolverState, new: SolverState) -> SolverState:
+    """``new`` (its memory cut by :func:`since` at the newest entry of ``old``) with the
+    memory of ``old`` before its entries, kept as :func:`remember` keeps it: the same
+    arrays as the solver's own."""
+    if new.memory_t.size == 0:
+        return replace(
+            new,
+            memory_t=old.memory_t,
+            memory_inputs=old.memory_inputs,
+            memory_pressure=old.memory_pressure,
+            memory_n=old.memory_n,
+        )
+    t = float(new.memory_t[-1])
+    parts = (old, new) if old.memory_pressure.shape[1:] == new.memory_pressure.shape[1:] else (new,)
+    mt = np.concatenate([x.memory_t for x in parts])
+    keep = mt > t - MEMORY_S
+    return replace(
+        new,
+        memory_t=mt[keep],
+        memory_inputs=np.concatenate([x.memory_inputs for x in parts])[keep],
+        memory_pressure=np.concatenate([x.memory_pressure for x in parts])[keep],
+        memory_n=np.concatenate([x.memory_n for x in parts])[keep],
+    )

@@ -7,7 +7,8 @@ interpreter lock: while a step computes, the callbacks wait for the lock, and at
 waits on a pipe, which releases the lock, and the callbacks run whenever the operating
 system gives the node's process the CPU.
 
-The parent keeps the state after every step (the child returns it with the answer), so a
+The parent keeps the state after every step (the child returns it with the answer, the cycle
+predictor's memory only by the entries the step added: :func:`solver.predictor.since`), so a
 child that dies (killed, out of memory) costs the sample in progress, answered with an
 error, and nothing else: a new child is started from the state before that sample.
 
@@ -24,7 +25,7 @@ import time
 from typing import Any
 
 from hip_mehl_ros.errors import HipMehlError
-from solver import Parameters, Solver, SolverError, SolverState, StepResult
+from solver import Parameters, Solver, SolverError, SolverState, StepResult, predictor
 from solver.grid import Grid
 from solver.solver import grid_for
 
@@ -50,6 +51,7 @@ def _serve(conn: Any, parameters: Parameters) -> None:
         conn.send(('error', exc))
         return
     conn.send(('ok', solver.state))
+    known = -float('inf')  # the newest memory entry of the parent's state
     while True:
         try:
             op, arg = conn.recv()
@@ -57,9 +59,13 @@ def _serve(conn: Any, parameters: Parameters) -> None:
             return
         try:
             if op == 'step':
-                value: Any = (solver.step(**arg), solver.state)
+                result = solver.step(**arg)
+                state = solver.state
+                value: Any = (result, predictor.since(state, known))
+                known = max(known, predictor.last_time(state))
             elif op == 'restore':
                 solver.restore(arg)
+                known = predictor.last_time(arg)
                 value = None
             elif op == 'parameters':
                 solver.parameters = arg
@@ -179,7 +185,8 @@ class SolverProcess:
             if not isinstance(value, SolverError):  # a bug: the child's state may be half-way
                 self._checked('restore', self._state)
             raise value
-        result, self._state = value
+        result, new = value
+        self._state = predictor.merged(self._state, new)
         return result  # type: ignore[no-any-return]
 
     def _checked(self, op: str, arg: Any) -> None:

@@ -53,6 +53,36 @@ def test_the_child_answers_as_the_solver_here(child: SolverProcess) -> None:
     np.testing.assert_array_equal(child.grid.theta, here.grid.theta)
 
 
+def test_with_the_cycle_predictor_the_memory_comes_back_by_its_new_entries() -> None:
+    # a gait of 25 samples 0.04 s apart, three times: the memory (2 s) fills, matches and
+    # drops its oldest entries; the parent's state is the solver's own to the bit
+    from solver.gait import cup_frame_inputs
+
+    Q = Parameters(n_theta=11, n_phi=11, substeps=2, predictor='cycle', tol_N=1e-3)
+    N, W, _ = cup_frame_inputs(Q, samples_per_cycle=25)
+    here, child = Solver(Q), SolverProcess(Q)
+    try:
+        for k in range(75):
+            r, r_here = (s.step(load=N[k % 25], omega=W[k % 25], dt=0.04) for s in (child, here))
+            assert r.iterations == r_here.iterations
+        assert 0 < here.state.memory_t.size < 2 * 75
+        _same(child.state, here.state)
+        # a new child from the parent's state goes on as the solver does
+        child.close()
+        again = SolverProcess(Q)
+        again.restore(child.state)
+        for k in range(5):
+            a, b = (
+                again.step(load=N[k], omega=W[k], dt=0.04),
+                here.step(load=N[k], omega=W[k], dt=0.04),
+            )
+            np.testing.assert_array_equal(a.total_pressure, b.total_pressure)
+        _same(again.state, here.state)
+        again.close()
+    finally:
+        child.close()
+
+
 def test_a_parameter_change_reaches_the_child(child: SolverProcess) -> None:
     here = Solver(P)
     for s in (child, here):
