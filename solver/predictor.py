@@ -56,6 +56,19 @@ class Memory(NamedTuple):
     eccentricity: Array
     """(m, 3) converged n."""
 
+    def taken(self, keep: NDArray[np.bool_]) -> Memory:
+        """The entries where ``keep`` (m,) is true."""
+        return Memory(self.t[keep], self.inputs[keep], self.pressure[keep], self.eccentricity[keep])
+
+    def then(self, later: Memory) -> Memory:
+        """These entries followed by ``later``'s."""
+        return Memory(
+            np.concatenate([self.t, later.t]),
+            np.concatenate([self.inputs, later.inputs]),
+            np.concatenate([self.pressure, later.pressure]),
+            np.concatenate([self.eccentricity, later.eccentricity]),
+        )
+
 
 def empty(shape: tuple[int, int]) -> Memory:
     """A memory with no entries for a grid of ``shape``."""
@@ -109,20 +122,27 @@ def start(memory: Memory, i: int, p_last: Array, n_last: Array) -> tuple[Array, 
 def remember(memory: Memory, t: float, k: Array, p: Array, n: Array) -> Memory:
     """``memory`` with the step at ``t`` s (inputs ``k``, its converged p and n) added and
     the entries older than :data:`MEMORY_S` dropped."""
-    keep = memory.t > t - MEMORY_S
-    return Memory(
-        np.append(memory.t[keep], t),
-        np.vstack([memory.inputs[keep], k[None]]),
-        np.concatenate([memory.pressure[keep], p[None].astype(np.float32)]),
-        np.vstack([memory.eccentricity[keep], n[None]]),
-    )
+    entry = Memory(np.array([t]), k[None], p[None].astype(np.float32), n[None])
+    return memory.taken(memory.t > t - MEMORY_S).then(entry)
+
+
+def carried(s: SolverState) -> Memory:
+    """The memory fields of ``s`` as they are."""
+    return Memory(s.memory_t, s.memory_inputs, s.memory_pressure, s.memory_n)
 
 
 def of_state(s: SolverState, shape: tuple[int, int]) -> Memory:
     """The memory a state carries (empty when it has none for a grid of ``shape``)."""
     if s.memory_pressure.shape[1:] != shape:
         return empty(shape)
-    return Memory(s.memory_t, s.memory_inputs, s.memory_pressure, s.memory_n)
+    return carried(s)
+
+
+def with_memory(s: SolverState, m: Memory) -> SolverState:
+    """``s`` carrying the memory ``m``."""
+    return replace(
+        s, memory_t=m.t, memory_inputs=m.inputs, memory_pressure=m.pressure, memory_n=m.eccentricity
+    )
 
 
 def lookup(
@@ -140,10 +160,7 @@ def lookup(
 def remembered(s: SolverState, memory: Memory, k: Array, p: Array, n: Array) -> SolverState:
     """The state ``s`` just stepped to (its clock the step's end), with that step (inputs
     ``k``, converged p and n) added to ``memory``."""
-    m = remember(memory, s.clock, k, p, n)
-    return replace(
-        s, memory_t=m.t, memory_inputs=m.inputs, memory_pressure=m.pressure, memory_n=m.eccentricity
-    )
+    return with_memory(s, remember(memory, s.clock, k, p, n))
 
 
 def last_time(s: SolverState) -> float:
@@ -155,14 +172,7 @@ def since(s: SolverState, t: float) -> SolverState:
     """``s`` with its memory cut to the entries newer than ``t`` s (those the steps after a
     state whose newest entry is at ``t`` added): what a solver in another process sends
     back, instead of the whole memory, with every answer (:func:`merged` rebuilds it)."""
-    new = s.memory_t > t
-    return replace(
-        s,
-        memory_t=s.memory_t[new],
-        memory_inputs=s.memory_inputs[new],
-        memory_pressure=s.memory_pressure[new],
-        memory_n=s.memory_n[new],
-    )
+    return with_memory(s, carried(s).taken(s.memory_t > t))
 
 
 def merged(old: SolverState, new: SolverState) -> SolverState:
@@ -170,21 +180,8 @@ def merged(old: SolverState, new: SolverState) -> SolverState:
     memory of ``old`` before its entries, kept as :func:`remember` keeps it: the same
     arrays as the solver's own."""
     if new.memory_t.size == 0:
-        return replace(
-            new,
-            memory_t=old.memory_t,
-            memory_inputs=old.memory_inputs,
-            memory_pressure=old.memory_pressure,
-            memory_n=old.memory_n,
-        )
-    t = float(new.memory_t[-1])
-    parts = (old, new) if old.memory_pressure.shape[1:] == new.memory_pressure.shape[1:] else (new,)
-    mt = np.concatenate([x.memory_t for x in parts])
-    keep = mt > t - MEMORY_S
-    return replace(
-        new,
-        memory_t=mt[keep],
-        memory_inputs=np.concatenate([x.memory_inputs for x in parts])[keep],
-        memory_pressure=np.concatenate([x.memory_pressure for x in parts])[keep],
-        memory_n=np.concatenate([x.memory_n for x in parts])[keep],
-    )
+        return with_memory(new, carried(old))
+    m = carried(new)
+    if old.memory_pressure.shape[1:] == new.memory_pressure.shape[1:]:
+        m = carried(old).then(m)
+    return with_memory(new, m.taken(m.t > float(new.memory_t[-1]) - MEMORY_S))

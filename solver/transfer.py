@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.interpolate import RegularGridInterpolator
 
+from solver import predictor
 from solver.errors import ParameterError
 from solver.grid import Grid
 from solver.state import SolverState
@@ -72,18 +73,11 @@ def transfer(state: SolverState, source: Grid, target: Grid) -> SolverState:
     -------
     SolverState
         The fields of :data:`FIELDS` interpolated onto ``target`` (empty ones stay empty),
-        the Jacobian dropped, everything else as it was. On its own grid the fields are
-        copied unchanged.
+        the Jacobian dropped, the cycle predictor's memory emptied, everything else as it
+        was. On its own grid the fields and the memory are kept unchanged.
     """
     out: dict[str, Any] = {'jacobian': np.zeros(0)}
     same = np.array_equal(source.theta, target.theta) and np.array_equal(source.phi, target.phi)
-    if not same:
-        out |= {
-            'memory_t': np.zeros(0),
-            'memory_inputs': np.zeros((0, 12)),
-            'memory_pressure': np.zeros((0, 0, 0), np.float32),
-            'memory_n': np.zeros((0, 3)),
-        }
     for name in FIELDS:
         F = getattr(state, name)
         if F.size == 0 or same:
@@ -94,4 +88,5 @@ def transfer(state: SolverState, source: Grid, target: Grid) -> SolverState:
             out[name] = np.maximum(interpolate(F, source, target), 0.0)
         else:
             out[name] = interpolate(F, source, target)
-    return replace(state, **out)
+    moved = replace(state, **out)
+    return moved if same else predictor.with_memory(moved, predictor.empty(target.shape))
