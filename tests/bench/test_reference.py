@@ -7,7 +7,7 @@ import dataclasses
 import json
 import math
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 import numpy as np
 import pytest
@@ -135,13 +135,18 @@ def test_a_bdf2_level_solves_for_its_periodic_state_and_resumes_to_the_bit(
     )
 
 
-def test_an_unsettled_level_goes_on_from_its_committed_state_in_another_checkout(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
+def _ladder_in(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> TextIO:
+    """Records, states and kept states of the ladder under ``tmp_path``; the progress log."""
     monkeypatch.setattr(records, 'RECORDS', tmp_path / 'records')
     monkeypatch.setattr(reference, 'CHECKPOINTS', tmp_path / 'states')
     monkeypatch.setattr(reference, 'KEPT', tmp_path / 'records' / 'states')
-    log = (tmp_path / 'log.txt').open('w')
+    return (tmp_path / 'log.txt').open('w')
+
+
+def test_an_unsettled_level_goes_on_from_its_committed_state_in_another_checkout(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    log = _ladder_in(tmp_path, monkeypatch)
     level = Level.parse('13b2')
     first = run_level('subject01', level, max_cycles=3, tol=1e-9, log=log)
     assert not first.done and len(first.cycle_wear) == 3
@@ -162,10 +167,7 @@ def test_an_unsettled_level_goes_on_from_its_committed_state_in_another_checkout
 def test_a_bdf2_level_starts_from_the_periodic_state_of_a_coarser_one(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    monkeypatch.setattr(records, 'RECORDS', tmp_path / 'records')
-    monkeypatch.setattr(reference, 'CHECKPOINTS', tmp_path / 'states')
-    monkeypatch.setattr(reference, 'KEPT', tmp_path / 'records' / 'states')
-    log = (tmp_path / 'log.txt').open('w')
+    log = _ladder_in(tmp_path, monkeypatch)
     coarse, fine = Level.parse('13b2'), Level.parse('17b2')
     with pytest.raises(SystemExit, match='13b2: no settled periodic state'):
         run_level('subject01', fine, max_cycles=8, tol=1e-3, log=log, start_from=coarse)
