@@ -15,8 +15,9 @@ the wear per cycle changes by less than ``--tol`` for ``--times`` cycles in a ro
 ``bench/reference/<source>-<N>x<K>.json`` (committed, small: per-cycle wear, and per sample
 of the first and the latest cycle n, p_max, h_min and the wear increment). Stop it at any
 time; the next ``run`` goes on from the last whole cycle. Progress goes to stderr.
-A BDF2 level (``NbK``) solves for its periodic state (:func:`solver.periodic.periodic`);
-with ``--start-from LEVEL`` a level not begun yet starts from the settled periodic state of
+A BDF2 level (``NbK``) solves for its periodic state (:func:`solver.periodic.periodic`:
+the last 3 cycles within ``--tol`` and no trend left to come beyond it, the record's
+``tail``, :func:`solver.periodic.tail`; a level settled by a looser test goes on); with ``--start-from LEVEL`` a level not begun yet starts from the settled periodic state of
 LEVEL carried onto its grid (:mod:`solver.transfer`), which saves the cycles of the slow
 relaxation from rest on fine grids; ``keep`` commits a level's state so that another
 checkout can go on or start from it.
@@ -197,7 +198,7 @@ def run_periodic_level(
     the record says so under ``started_from``)."""
     from solver import Parameters, SolverState, annual_wear_rate
     from solver.gait import cup_frame_inputs
-    from solver.periodic import Iteration, periodic
+    from solver.periodic import Iteration, periodic, tail
     from solver.runin import Gait
 
     P = Parameters(**level.parameters)
@@ -247,6 +248,7 @@ def run_periodic_level(
         rec.extra = {
             'periodic_mm3_per_year': float(np.mean(win)),
             'noise': 0.5 * (max(win) - min(win)),
+            'tail': finite_or_none(tail(rec.cycle_wear, 3)),
             'residuals': list(it.residuals),
             'mixed': list(it.mixed),
             'cycles_played': it.played,
@@ -269,6 +271,8 @@ def run_periodic_level(
             flush=True,
         )
 
+    if resume is not None:  # a level settled by an earlier, looser test goes on
+        rec.done = resume.settled(3, tol)
     if not rec.done:
         found = periodic(
             P,
@@ -288,6 +292,12 @@ def run_periodic_level(
             rec.extra['regimes'] = regime_split(s, N, W, dt)._asdict()
             write(record_path(source, level), json.dumps(rec.to_json()))
     return rec
+
+
+def finite_or_none(x: float) -> float | None:
+    """``x``, or None (JSON's null) when it is infinite: a tail that cannot be
+    extrapolated."""
+    return x if math.isfinite(x) else None
 
 
 class Regimes(NamedTuple):

@@ -121,6 +121,13 @@ class PeriodicState:
         return 0.5 * (max(w) - min(w))
 
     @property
+    def tail(self) -> float:
+        """The change of the cycle wear still to come, m^3, from the trend of the cycles
+        played (:func:`tail`; 0 without a trend, infinite when it cannot be
+        extrapolated)."""
+        return tail(list(self.wear), self.window)
+
+    @property
     def residual(self) -> float:
         return self.residuals[-1] if self.residuals else float('inf')
 
@@ -195,6 +202,15 @@ class Iteration:
     played: int
     converged: bool = False
 
+    def settled(self, window: int, tol: float) -> bool:
+        """Whether the cycles played settle the state (:func:`settled`) and the last
+        residual is at most :data:`RESIDUAL_FACTOR` x ``tol``."""
+        return (
+            bool(self.residuals)
+            and settled(self.wear, window, tol)
+            and self.residuals[-1] <= RESIDUAL_FACTOR * tol
+        )
+
     def to_arrays(self) -> dict[str, Array]:
         out = {f'x.{k}': v for k, v in self.x.to_arrays().items()}
         out |= {f'plain.{k}': v for k, v in self.plain.to_arrays().items()}
@@ -252,7 +268,8 @@ def periodic(
         One cycle of loads and angular velocities (cup frame) and its sample spacing.
     tol : float
         Converged when the wear of the last ``window`` cycles spans at most ``tol`` of
-        their mean (relative; :func:`settled`) and the residual is at most
+        their mean, the change still to come is at most ``tol`` of it too (relative;
+        :func:`settled`, :func:`tail`), and the residual is at most
         :data:`RESIDUAL_FACTOR` x ``tol``.
     max_cycles : int
         Most cycles played, the first included (at least 2).
@@ -298,8 +315,9 @@ def periodic(
         it = Iteration(y, y, [CycleSummary.of(results).wear], [], [], [], [], False, 1)
         if after_cycle is not None:
             after_cycle(it, results)
-    else:
+    else:  # a state settled by an earlier, looser test goes on
         it = resume
+        it.converged = it.settled(window, tol)
     summary: CycleSummary | None = None
     while it.played < max_cycles and not it.converged:
         s.restore(it.x)
@@ -331,9 +349,8 @@ def periodic(
             f'cycle {it.played}: wear {w[-1]:.6e} m^3 (change {change:.2e}), '
             f'residual {r:.3e}' + (' (mixed)' if it.was_mixed else ''),
         )
-        it.converged = settled(w, window, tol) and r <= RESIDUAL_FACTOR * tol
-        if not it.converged:
-            _next(it, f, y, P, depth)
+        it.converged = it.settled(window, tol)
+        _next(it, f, y, P, depth)  # where a stricter test would go on
         if after_cycle is not None:
             after_cycle(it, results)
     if summary is None:  # resumed at the end: replay the periodic cycle for its ranges
@@ -376,14 +393,45 @@ def _next(it: Iteration, f: Array, y: SolverState, P: Parameters, depth: int) ->
     it.x, it.was_mixed = with_unknowns(y, zy - dG @ gamma, P), True
 
 
+def tail(wear: list[float], window: int) -> float:
+    """The change still to come, m^3 (signed), estimated from the trend of the cycles after
+    the first: the change over the last ``window`` cycles, S2, and over the ``window``
+    before, S1. Decelerating (same sign, rho = S2 / S1 < 1), the changes go on as a
+    geometric series, S2 rho / (1 - rho); changing sign, or both within the level's noise
+    (three times the scatter of those 2 ``window`` + 1 cycles about their straight line,
+    and at least :data:`FLAT` of the mean), there is no trend (0); not decelerating, the
+    drift cannot be extrapolated (infinite). Infinite too before 2 ``window`` + 1 cycles
+    after the first."""
+    w = np.asarray(wear[1:], dtype=float)[-2 * window - 1 :]
+    if len(w) < 2 * window + 1:
+        return float('inf')
+    S1 = w[window] - w[0]
+    S2 = w[-1] - w[window]
+    k = np.arange(len(w), dtype=float)
+    scatter = float(np.std(w - np.polyval(np.polyfit(k, w, 1), k), ddof=2))
+    if S1 * S2 <= 0.0 or max(abs(S1), abs(S2)) <= max(FLAT * abs(w.mean()), 3.0 * scatter):
+        return 0.0
+    rho = S2 / S1
+    if rho >= 1.0:
+        return float('inf') if S2 > 0 else float('-inf')
+    return float(S2 * rho / (1.0 - rho))
+
+
+FLAT = 2e-4
+"""Changes over a window below this fraction of the wear are the solver's noise, not a
+trend."""
+
+
 def settled(wear: list[float], window: int, tol: float) -> bool:
     """Whether the last ``window`` cycles (after the first from rest) span at most ``tol``
-    of their mean, relative (so that a slow drift of a few tenths of a per cent per cycle
-    does not pass for a settled state)."""
+    of their mean, relative, and the change still to come (:func:`tail`) is at most
+    ``tol`` of it too: a slow drift of a few tenths of a per cent per cycle, which can
+    pause for a window, does not pass for a settled state."""
     if len(wear) < window + 1:
         return False
     w = np.array(wear[-window:])
-    return bool(np.ptp(w) <= tol * abs(w.mean()))
+    mean = abs(w.mean())
+    return bool(np.ptp(w) <= tol * mean and abs(tail(wear, window)) <= tol * mean)
 
 
 def _say(progress: Progress | None, line: str) -> None:

@@ -28,7 +28,7 @@ from solver.gait.cycle import BODY_WEIGHT_SUBJECT01
 from solver.rest import STANDING_LOAD_BW
 from solver.runin import Gait, Periodic, RunInTable, periodic_state, run_in_row, table_from_rows
 
-CACHE_VERSION = 2
+CACHE_VERSION = 3
 """Part of every cache key: raise it when the solver's results change."""
 
 

@@ -10,7 +10,7 @@ import pytest
 
 from solver import ParameterError, Parameters, Solver
 from solver.gait import cup_frame_inputs
-from solver.periodic import Gait, Iteration, periodic, play_cycle, settled
+from solver.periodic import Gait, Iteration, periodic, play_cycle, settled, tail
 
 TIGHT: dict[str, Any] = {'tol_N': 1e-4, 'tol_p': 1e-6}
 """At Table 1's tolerances the cycle map keeps a noise of its own (docs/accuracy.md)."""
@@ -74,11 +74,38 @@ def test_a_saved_iteration_resumes_bit_identically(scheme: str, tmp_path: Path) 
     assert resumed.state.time_scheme == scheme
 
 
-def test_settled_asks_the_whole_window() -> None:
-    assert settled([5.0, 1.0, 1.0005, 0.9995], 3, 1e-3)
-    assert not settled([5.0, 1.0, 1.0005, 0.99], 3, 1e-3)
-    assert not settled([5.0, 1.0, 0.9992, 0.9984], 3, 1e-3)  # a drift of 0.08 % a cycle
+def test_a_state_settled_by_a_looser_test_goes_on_as_if_never_stopped() -> None:
+    P = Parameters(n_theta=13, n_phi=13, substeps=2, time_scheme='bdf2')
+    gait = _gait(P)
+    last: list[Iteration] = []
+    loose = periodic(P, gait, tol=0.01, max_cycles=12, after_cycle=lambda it, _: last.append(it))
+    assert loose.converged and loose.played < 12
+    whole = periodic(P, gait, tol=1e-9, max_cycles=loose.played + 2)
+    resumed = periodic(P, gait, tol=1e-9, max_cycles=loose.played + 2, resume=last[-1])
+    assert not resumed.converged and resumed.wear == whole.wear
+    assert resumed.wear[-1] != resumed.wear[-2]  # played on, not the last cycle again
+
+
+def test_settled_asks_the_whole_window_and_the_trend() -> None:
+    flat = [5.0, 1.0, 1.0003, 0.9998, 1.0, 1.0004, 0.9997, 1.0002, 0.9999, 1.0001]
+    assert settled(flat, 3, 1e-3)
+    assert not settled([*flat[:-1], 0.99], 3, 1e-3)
+    assert not settled(flat[:4], 3, 1e-3)  # too few cycles to see a trend
     assert not settled([5.0, 1.0, 1.0], 3, 1e-3)  # the first cycle is not in a window
+    # a steady drift of 0.04 % a cycle: each window spans less than 1e-3, but it does not
+    # decelerate
+    drift = [5.0, *(1.0 - 4e-4 * k for k in range(9))]
+    assert not settled(drift, 3, 1e-3)
+
+
+def test_the_tail_of_a_geometric_approach_is_what_is_left_of_it() -> None:
+    wear = [5.0, *(1.0 + 0.1 * 0.7**k for k in range(10))]
+    assert tail(wear, 3) == pytest.approx(1.0 - wear[-1], rel=1e-9)
+    assert settled(wear, 3, 1e-2)
+    assert not settled(wear, 3, 1e-3)  # 2.8e-3 still to come
+    assert tail([5.0, *(1.0 - 0.01 * k for k in range(7))], 3) == -np.inf  # not decelerating
+    assert tail([5.0, *(1.0 + 0.01 * (-1) ** k for k in range(7))], 3) == 0.0  # noise
+    assert tail([5.0, 1.0, 0.9, 0.8], 3) == np.inf  # too few cycles
 
 
 @pytest.mark.parametrize(

@@ -10,7 +10,7 @@ import pytest
 from solver import ParameterError, Parameters, Solver
 from solver.gait import cup_frame_inputs
 from solver.grid import graded_nodes, make_grid
-from solver.periodic import Gait, periodic
+from solver.periodic import Gait, PeriodicState, periodic
 from solver.solver import grid_for
 from solver.transfer import FIELDS, interpolate, transfer
 
@@ -90,4 +90,10 @@ def test_a_start_from_a_coarser_periodic_state_settles_on_the_same_wear_in_fewer
     # the fixed point is the fine grid's, not the coarse one's
     assert abs(coarse.cycle_wear / from_rest.cycle_wear - 1) > 0.2
     assert sequenced.cycle_wear == pytest.approx(from_rest.cycle_wear, rel=1e-3)
-    assert sequenced.played < from_rest.played
+    # it gets there sooner (both then play the cycles the stop test needs to see no trend)
+
+    def within(found: PeriodicState) -> int:
+        final = found.cycle_wear
+        return next(k for k, w in enumerate(found.wear) if abs(w / final - 1) <= 1e-3)
+
+    assert within(sequenced) < within(from_rest)
