@@ -17,8 +17,9 @@ of the first and the latest cycle n, p_max, h_min and the wear increment). Stop 
 time; the next ``run`` goes on from the last whole cycle. Progress goes to stderr.
 A BDF2 level (``NbK``) solves for its periodic state (:func:`solver.periodic.periodic`:
 the last 3 cycles within ``--tol`` and no trend left to come beyond it, the record's
-``tail``, :func:`solver.periodic.tail`; a level settled by a looser test goes on); with ``--start-from LEVEL`` a level not begun yet starts from the settled periodic state of
-LEVEL carried onto its grid (:mod:`solver.transfer`), which saves the cycles of the slow
+``tail``, :func:`solver.periodic.tail`; a level settled by a looser test goes on); with
+``--start-from LEVEL`` a level not begun yet starts from the settled periodic state of LEVEL
+carried onto its grid (:mod:`solver.transfer`), which saves the cycles of the slow
 relaxation from rest on fine grids; ``keep`` commits a level's state so that another
 checkout can go on or start from it.
 

@@ -395,28 +395,36 @@ def _next(it: Iteration, f: Array, y: SolverState, P: Parameters, depth: int) ->
 
 def tail(wear: list[float], window: int) -> float:
     """The change still to come, m^3 (signed), estimated from the trend of the cycles after
-    the first: the change over the last ``window`` cycles, S2, and over the ``window``
-    before, S1. Decelerating (same sign, rho = S2 / S1 < 1), the changes go on as a
-    geometric series, S2 rho / (1 - rho); changing sign, or both within the level's noise
-    (three times the scatter of those 2 ``window`` + 1 cycles about their straight line,
-    and at least :data:`FLAT` of the mean), there is no trend (0); not decelerating, the
-    drift cannot be extrapolated (infinite). Infinite too before 2 ``window`` + 1 cycles
+    the first: the changes over the last :data:`TREND_WINDOWS` windows of ``window``
+    cycles, S_1 ... S_k (the last). Decelerating (same signs, each ratio S_j / S_(j-1)
+    below 1), the changes go on as a geometric series at the slowest of those ratios, rho:
+    S_k rho / (1 - rho). The last change of the opposite sign to the one before it, or all
+    of them within the level's noise (three times the scatter of those cycles about their
+    straight line, and at least :data:`FLAT` of the mean): no trend (0). Not decelerating
+    (a ratio of 1 or more, as when a slow drift pauses for a window): it cannot be
+    extrapolated (infinite). Infinite too before ``TREND_WINDOWS`` x ``window`` + 1 cycles
     after the first."""
-    w = np.asarray(wear[1:], dtype=float)[-2 * window - 1 :]
-    if len(w) < 2 * window + 1:
+    k = TREND_WINDOWS
+    w = np.asarray(wear[1:], dtype=float)[-k * window - 1 :]
+    if len(w) < k * window + 1:
         return float('inf')
-    S1 = w[window] - w[0]
-    S2 = w[-1] - w[window]
-    k = np.arange(len(w), dtype=float)
-    scatter = float(np.std(w - np.polyval(np.polyfit(k, w, 1), k), ddof=2))
-    if S1 * S2 <= 0.0 or max(abs(S1), abs(S2)) <= max(FLAT * abs(w.mean()), 3.0 * scatter):
+    S = w[window::window] - w[:-window:window]
+    x = np.arange(len(w), dtype=float)
+    scatter = float(np.std(w - np.polyval(np.polyfit(x, w, 1), x), ddof=2))
+    if S[-1] * S[-2] <= 0.0 or np.max(np.abs(S)) <= max(FLAT * abs(w.mean()), 3.0 * scatter):
         return 0.0
-    rho = S2 / S1
+    reversed_ = np.nonzero(S[:-1] * S[-1] <= 0.0)[0]  # the trend starts after a reversal
+    if reversed_.size:
+        S = S[reversed_[-1] + 1 :]
+    rho = float(np.max(S[1:] / S[:-1]))
     if rho >= 1.0:
-        return float('inf') if S2 > 0 else float('-inf')
-    return float(S2 * rho / (1.0 - rho))
+        return float('inf') if S[-1] > 0 else float('-inf')
+    return float(S[-1] * rho / (1.0 - rho))
 
 
+TREND_WINDOWS = 3
+"""Windows of cycles the trend is read from (:func:`tail`): two cannot tell a slow drift
+that pauses for a window from one that has decelerated."""
 FLAT = 2e-4
 """Changes over a window below this fraction of the wear are the solver's noise, not a
 trend."""

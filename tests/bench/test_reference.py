@@ -122,10 +122,10 @@ def test_a_bdf2_level_solves_for_its_periodic_state_and_resumes_to_the_bit(
     level = Level.parse('13b2')
     assert level == Level(13, 2, 'bdf2') and level.name == '13b2'
     run_level('subject01', level, max_cycles=3, tol=1e-3, log=log)
-    resumed = run_level('subject01', level, max_cycles=12, tol=1e-3, log=log)
+    resumed = run_level('subject01', level, max_cycles=16, tol=1e-3, log=log)
     monkeypatch.setattr(reference, 'CHECKPOINTS', tmp_path / 'whole')
     monkeypatch.setattr(records, 'RECORDS', tmp_path / 'whole-records')
-    whole = run_level('subject01', level, max_cycles=12, tol=1e-3, log=log)
+    whole = run_level('subject01', level, max_cycles=16, tol=1e-3, log=log)
     assert resumed.done and whole.done
     assert resumed.cycle_wear == whole.cycle_wear
     data = json.loads((tmp_path / 'records' / 'subject01-13b2.json').read_text())
@@ -171,10 +171,10 @@ def test_a_bdf2_level_starts_from_the_periodic_state_of_a_coarser_one(
     coarse, fine = Level.parse('13b2'), Level.parse('17b2')
     with pytest.raises(SystemExit, match='13b2: no settled periodic state'):
         run_level('subject01', fine, max_cycles=8, tol=1e-3, log=log, start_from=coarse)
-    run_level('subject01', coarse, max_cycles=12, tol=1e-3, log=log)
+    run_level('subject01', coarse, max_cycles=16, tol=1e-3, log=log)
     with pytest.raises(SystemExit, match='marched level'):
         run_level('subject01', Level(17, 2), 8, 1e-3, log=log, start_from=coarse)
-    rec = run_level('subject01', fine, max_cycles=12, tol=1e-3, log=log, start_from=coarse)
+    rec = run_level('subject01', fine, max_cycles=16, tol=1e-3, log=log, start_from=coarse)
     assert rec.done and rec.extra['started_from'] == '13b2' and not rec.from_rest
     data = json.loads((tmp_path / 'records' / 'subject01-17b2.json').read_text())
     assert data['started_from'] == '13b2'

@@ -33,9 +33,9 @@ def test_the_mixing_finds_the_periodic_wear_of_marching_in_fewer_cycles() -> Non
     found = periodic(P, gait, tol=1e-4, max_cycles=30)
     assert found.converged
     s = Solver(P)
-    marched = [_wear(s, gait) for _ in range(20)]
+    marched = [_wear(s, gait) for _ in range(24)]
     assert found.cycle_wear == pytest.approx(marched[-1], rel=1e-3)
-    assert found.played <= 15 < len(marched)
+    assert found.played < 20 < len(marched)
     # the state it returns is periodic: one more cycle from it wears the same
     s.restore(found.state)
     assert _wear(s, gait) == pytest.approx(found.cycle_wear, rel=1e-3)
@@ -78,8 +78,8 @@ def test_a_state_settled_by_a_looser_test_goes_on_as_if_never_stopped() -> None:
     P = Parameters(n_theta=13, n_phi=13, substeps=2, time_scheme='bdf2')
     gait = _gait(P)
     last: list[Iteration] = []
-    loose = periodic(P, gait, tol=0.01, max_cycles=12, after_cycle=lambda it, _: last.append(it))
-    assert loose.converged and loose.played < 12
+    loose = periodic(P, gait, tol=0.01, max_cycles=16, after_cycle=lambda it, _: last.append(it))
+    assert loose.converged and loose.played < 16
     whole = periodic(P, gait, tol=1e-9, max_cycles=loose.played + 2)
     resumed = periodic(P, gait, tol=1e-9, max_cycles=loose.played + 2, resume=last[-1])
     assert not resumed.converged and resumed.wear == whole.wear
@@ -87,24 +87,27 @@ def test_a_state_settled_by_a_looser_test_goes_on_as_if_never_stopped() -> None:
 
 
 def test_settled_asks_the_whole_window_and_the_trend() -> None:
-    flat = [5.0, 1.0, 1.0003, 0.9998, 1.0, 1.0004, 0.9997, 1.0002, 0.9999, 1.0001]
+    flat = [5.0, *(1.0 + 3e-4 * np.sin(2.1 * k) for k in range(10))]
     assert settled(flat, 3, 1e-3)
     assert not settled([*flat[:-1], 0.99], 3, 1e-3)
-    assert not settled(flat[:4], 3, 1e-3)  # too few cycles to see a trend
+    assert not settled(flat[:7], 3, 1e-3)  # too few cycles to see a trend
     assert not settled([5.0, 1.0, 1.0], 3, 1e-3)  # the first cycle is not in a window
     # a steady drift of 0.04 % a cycle: each window spans less than 1e-3, but it does not
     # decelerate
-    drift = [5.0, *(1.0 - 4e-4 * k for k in range(9))]
-    assert not settled(drift, 3, 1e-3)
+    assert not settled([5.0, *(1.0 - 4e-4 * k for k in range(10))], 3, 1e-3)
+    # a drift of 0.3 % a cycle that pauses for the last window: the two windows before it
+    # show it was not decelerating
+    paused = [5.0, *(1.03 - 3e-3 * k for k in range(7)), 1.0115, 1.0112, 1.011]
+    assert not settled(paused, 3, 3e-3)
 
 
 def test_the_tail_of_a_geometric_approach_is_what_is_left_of_it() -> None:
-    wear = [5.0, *(1.0 + 0.1 * 0.7**k for k in range(10))]
+    wear = [5.0, *(1.0 + 0.1 * 0.7**k for k in range(12))]
     assert tail(wear, 3) == pytest.approx(1.0 - wear[-1], rel=1e-9)
     assert settled(wear, 3, 1e-2)
-    assert not settled(wear, 3, 1e-3)  # 2.8e-3 still to come
-    assert tail([5.0, *(1.0 - 0.01 * k for k in range(7))], 3) == -np.inf  # not decelerating
-    assert tail([5.0, *(1.0 + 0.01 * (-1) ** k for k in range(7))], 3) == 0.0  # noise
+    assert not settled(wear, 3, 1e-3)  # 2e-3 still to come
+    assert tail([5.0, *(1.0 - 0.01 * k for k in range(10))], 3) == -np.inf  # not decelerating
+    assert tail([5.0, *(1.0 + 0.01 * (-1) ** k for k in range(10))], 3) == 0.0  # noise
     assert tail([5.0, 1.0, 0.9, 0.8], 3) == np.inf  # too few cycles
 
 

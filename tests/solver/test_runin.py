@@ -28,7 +28,7 @@ def gait() -> Gait:
 
 @pytest.fixture(scope='module')
 def periodic(gait: Gait) -> Periodic:
-    return periodic_state(P, gait, tol=0.02, max_warmup=12)
+    return periodic_state(P, gait, tol=0.02, max_warmup=14)
 
 
 @pytest.fixture(scope='module')
@@ -38,7 +38,7 @@ def rows(gait: Gait, periodic: Periodic) -> dict[float, np.ndarray]:
 
 def test_the_warm_up_settles_into_continuous_walking(periodic: Periodic) -> None:
     w = periodic.wear
-    assert periodic.converged and 8 <= len(w) <= 12  # a trend needs two windows
+    assert periodic.converged and 11 <= len(w) <= 14  # a trend needs three windows
     assert abs(w[-1] - w[-2]) <= 0.02 * w[-1]
     assert w[0] > 1.5 * w[-1]  # the first cycle from rest wears far more
 
