@@ -1,0 +1,172 @@
+"""A 1-D wavy slider: finite volumes of the mass-conserving Reynolds problem and its
+semi-analytic solution.
+
+A slider of length ``L`` moves at ``U`` over the gap ``h = h_0 (1 + eps cos(3 pi x / L))``
+(one and a half waves: converging, diverging, converging), both ends flooded at
+``p = 0``. In the first converging part the pressure builds up; where the gap opens the
+film ruptures, the cavity carries the content flux ``U h_c / 2`` of the rupture point (film
+fraction ``h_c / h``), and where the gap closes again the full film re-forms with that flux
+and builds pressure to the trailing edge. In the full film the flux
+``q = -h^3 p' / (12 mu) + U h / 2`` is constant, so
+
+    p(x) = 6 mu U int_{x_0}^{x} (h - h_c) / h^3 dx
+
+from the inlet (``x_0 = 0``, rupture at ``x_c`` where ``p = p' = 0``: ``h_c = h(x_c)``) and
+from the reformation point (``x_0 = x_f``, where ``p = 0``, with ``p(L) = 0``). Two scalar
+roots give ``x_c`` and ``x_f`` (:func:`exact`): a mass-conserving solution with an interior
+rupture and an interior reformation, which the paper's condition p = max(q, 0) does not
+reproduce.
+
+The scheme (:func:`solve`) is the one of the sphere in one dimension: finite volumes on
+nodes, the Poiseuille flux with the gap at the face, the Couette flux of the content
+``h (1 - r)`` upwind (first order, as in Ausas et al. 2007 and Giacopini et al. 2010), and
+the complementarity of p and r (:mod:`solver.cavitation.fbns`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from numpy.typing import NDArray
+from scipy.integrate import quad
+from scipy.optimize import brentq
+
+from solver.cavitation.fbns import History
+from solver.cavitation.fbns import solve as fb_solve
+from solver.errors import ParameterError
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Slider:
+    """Geometry and speed of the wavy slider (any consistent units)."""
+
+    L: float = 1.0
+    h0: float = 1.0
+    eps: float = 0.5
+    U: float = 1.0
+    mu: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not (self.L > 0 and self.h0 > 0 and 0.0 < self.eps < 1.0):
+            msg = f'slider {self}: need L > 0, h0 > 0 and 0 < eps < 1'
+            raise ParameterError(msg)
+
+    def h(self, x: Array | float) -> Array:
+        """Gap at ``x``."""
+        x = np.asarray(x, dtype=float)
+        return self.h0 * (1.0 + self.eps * np.cos(3.0 * math.pi * x / self.L))
+
+    @property
+    def pressure_scale(self) -> float:
+        """``6 mu U L / h_0^2``."""
+        return 6.0 * self.mu * self.U * self.L / self.h0**2
+
+
+@dataclass(frozen=True)
+class Exact:
+    """The semi-analytic solution: rupture ``x_c``, reformation ``x_f``, ``h_c``."""
+
+    slider: Slider
+    x_c: float
+    x_f: float
+    h_c: float
+
+    def pressure(self, x: Array) -> Array:
+        s = self.slider
+        out = np.zeros(np.shape(x))
+        for k, xk in enumerate(np.ravel(x)):
+            if xk < self.x_c:
+                out.flat[k] = 6 * s.mu * s.U * _integral(s, 0.0, xk, self.h_c)
+            elif xk > self.x_f:
+                out.flat[k] = 6 * s.mu * s.U * _integral(s, self.x_f, xk, self.h_c)
+        return out
+
+    def film_fraction(self, x: Array) -> Array:
+        """1 in the full film, ``h_c / h`` in the cavity."""
+        x = np.asarray(x, dtype=float)
+        cavity = (x > self.x_c) & (x < self.x_f)
+        return np.where(cavity, self.h_c / self.slider.h(x), 1.0)
+
+    @property
+    def flux(self) -> float:
+        """The content flux, ``U h_c / 2``."""
+        return 0.5 * self.slider.U * self.h_c
+
+
+def _integral(s: Slider, x0: float, x1: float, h_c: float) -> float:
+    """``int_{x0}^{x1} (h - h_c) / h^3 dx``."""
+    if x1 <= x0:
+        return 0.0
+    val, _ = quad(
+        lambda x: (float(s.h(x)) - h_c) / float(s.h(x)) ** 3,
+        x0,
+        x1,
+        epsabs=1e-14,
+        epsrel=1e-12,
+        limit=200,
+    )
+    return float(val)
+
+
+def exact(s: Slider) -> Exact:
+    """Rupture and reformation of the wavy slider: ``x_c`` in the diverging third, where
+    the film from the inlet reaches ``p = p' = 0``; ``x_f`` in the last third, between the
+    widest gap and the point where the gap is back at ``h_c``, where the full film of flux
+    ``U h_c / 2`` returns to ``p = 0`` at ``L``."""
+    third = s.L / 3.0
+    tight = dict(xtol=1e-14, rtol=1e-14)
+    x_c = brentq(
+        lambda x: _integral(s, 0.0, x, float(s.h(x))), third * (1 + 1e-9), 2 * third, **tight
+    )
+    h_c = float(s.h(x_c))
+    x_2 = brentq(lambda x: float(s.h(x)) - h_c, 2 * third, s.L, **tight)
+    x_f = brentq(lambda x: _integral(s, x, s.L, h_c), 2 * third, x_2, **tight)
+    return Exact(s, float(x_c), float(x_f), h_c)
+
+
+@dataclass(frozen=True)
+class Discrete:
+    """The finite-volume solution on ``n`` nodes (ends included)."""
+
+    x: Array
+    p: Array
+    r: Array
+    flux: Array
+    """(n - 1,) the total flux through each face."""
+    history: History
+
+
+def solve(s: Slider, n: int, tol: float = 1e-12) -> Discrete:
+    """The mass-conserving (JFO) solution on ``n`` equally spaced nodes (see the module)."""
+    if n < 5:
+        msg = f'n = {n}: need at least 5 nodes'
+        raise ParameterError(msg)
+    x = np.linspace(0.0, s.L, n)
+    dx = x[1] - x[0]
+    h = s.h(x)
+    g = s.h(0.5 * (x[1:] + x[:-1])) ** 3 / (12.0 * s.mu * dx)  # (n - 1,) faces
+    c = 0.5 * s.U * h  # Couette flux of a full node's content
+    m = n - 2  # interior unknowns
+
+    def fluxes(p_in: Array, r_in: Array) -> Array:
+        p = np.concatenate([[0.0], p_in, [0.0]])
+        r = np.concatenate([[0.0], r_in, [0.0]])
+        return -g * np.diff(p) + c[:-1] * (1.0 - r[:-1])
+
+    gi, go = g[:-1], g[1:]  # faces i - 1/2 and i + 1/2 of the interior nodes
+    Mp = sp.diags([-gi[1:], gi + go, -go[:-1]], [-1, 0, 1], shape=(m, m), format='csc')
+    Mr = sp.diags([c[1:-2], -c[1:-1]], [-1, 0], shape=(m, m), format='csc')
+
+    def balance(p: Array, r: Array) -> tuple[Array, sp.spmatrix, sp.spmatrix]:
+        q = fluxes(p, r)
+        return q[1:] - q[:-1], Mp, Mr
+
+    sol = fb_solve(balance, np.zeros(m), np.zeros(m), s.pressure_scale, 0.5 * s.U * s.h0, tol=tol)
+    p = np.concatenate([[0.0], sol.p, [0.0]])
+    r = np.concatenate([[0.0], sol.r, [0.0]])
+    return Discrete(x, p, r, fluxes(sol.p, sol.r), sol.history)

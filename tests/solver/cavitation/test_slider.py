@@ -1,0 +1,65 @@
+"""The mass-conserving scheme against the semi-analytic wavy slider."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from solver.cavitation.slider import Slider, exact, solve
+from solver.errors import ParameterError
+
+S = Slider()
+E_ = exact(S)
+LEVELS = (101, 201, 401)
+
+
+@pytest.fixture(scope='module')
+def ladder():
+    return {n: solve(S, n) for n in LEVELS}
+
+
+def test_the_semi_analytic_solution_ruptures_and_reforms_inside() -> None:
+    assert S.L / 3 < E_.x_c < 2 * S.L / 3 < E_.x_f < S.L
+    x = np.linspace(0, S.L, 2001)
+    p = E_.pressure(x)
+    assert np.all(p >= -1e-12)
+    assert np.all(p[(x > E_.x_c) & (x < E_.x_f)] == 0)
+    assert np.max(p[x < E_.x_c]) > 0 and np.max(p[x > E_.x_f]) > 0
+    # the cavity carries the rupture point's content: film fraction h_c / h, below 1
+    theta = E_.film_fraction(x)
+    assert np.all(theta <= 1.0 + 1e-12) and theta.min() < 0.5
+
+
+def test_mass_is_conserved_through_rupture_and_reformation(ladder) -> None:
+    for d in ladder.values():
+        assert np.ptp(d.flux) <= 1e-12 * abs(d.flux.mean())
+        assert np.all(d.p >= -1e-10 * S.pressure_scale) and np.all(d.r >= -1e-10)
+        assert np.max(np.abs(d.p * d.r)) <= 1e-9 * S.pressure_scale
+
+
+def test_pressure_flux_and_fronts_converge_at_first_order(ladder) -> None:
+    def p_error(d):
+        return np.max(np.abs(d.p - E_.pressure(d.x))) / np.max(E_.pressure(d.x))
+
+    def flux_error(d):
+        return abs(d.flux.mean() - E_.flux) / E_.flux
+
+    for err in (p_error, flux_error):
+        e = [err(ladder[n]) for n in LEVELS]
+        orders = np.log2(np.array(e[:-1]) / np.array(e[1:]))
+        assert np.all((orders > 0.85) & (orders < 1.2)), (err.__name__, e)
+    d = ladder[LEVELS[-1]]
+    dx = d.x[1] - d.x[0]
+    cavity = d.x[d.r > 1e-9]
+    assert abs(cavity.min() - E_.x_c) <= 2 * dx
+    assert abs(cavity.max() - E_.x_f) <= 2 * dx
+    # the film fraction in the cavity (L1, away from the fronts' cells)
+    inside = (d.x > E_.x_c + 2 * dx) & (d.x < E_.x_f - 2 * dx)
+    assert np.mean(np.abs(1 - d.r[inside] - E_.film_fraction(d.x[inside]))) <= 0.01
+
+
+def test_a_bad_slider_is_refused_by_name() -> None:
+    with pytest.raises(ParameterError, match='eps'):
+        Slider(eps=1.2)
+    with pytest.raises(ParameterError, match='n = 3'):
+        solve(S, 3)
