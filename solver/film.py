@@ -87,7 +87,10 @@ class LocalState(NamedTuple):
 
 def geometric_gap(P: Parameters, grid: Grid, n: Array) -> Array:
     """Rigid gap ``h_g = c (1 - n . r_hat)`` of eq. (18), (nt, np) m."""
-    return P.clearance * (1.0 - np.tensordot(n, grid.r_hat, axes=1))
+    r = grid.r_hat  # the product of np.tensordot(n, r_hat, axes=1), without its overhead
+    return P.clearance * (
+        1.0 - np.dot(np.reshape(n, (1, 3)), r.reshape(3, -1)).reshape(r.shape[1:])
+    )
 
 
 def _constants(P: Parameters) -> Array:
@@ -126,7 +129,11 @@ def local_state(P: Parameters, grid: Grid, p: Array, u_w: Array, kin: Kinematics
     c = P.clearance
     n, w = np.asarray(kin.n, dtype=float), np.asarray(kin.omega, dtype=float)
     # v = 1/2 [e_dot - w x e + (R - h) w x r_hat] of (21)-(24): a = e_dot - w x e, m/s
-    a = c * (n - np.asarray(kin.n_prev, dtype=float)) / kin.dt - np.cross(w, c * n)
+    e = c * n
+    w_x_e = np.array(  # np.cross(w, e), written out: the same products, a tenth of the time
+        [w[1] * e[2] - w[2] * e[1], w[2] * e[0] - w[0] * e[2], w[0] * e[1] - w[1] * e[0]]
+    )
+    a = c * (n - np.asarray(kin.n_prev, dtype=float)) / kin.dt - w_x_e
     out = np.empty((_PLANES, *p.shape))
     film = np.empty(p.shape, dtype=np.bool_)
     dpt_dn = np.empty((3, *p.shape))

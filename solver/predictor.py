@@ -123,7 +123,14 @@ def remember(memory: Memory, t: float, k: Array, p: Array, n: Array) -> Memory:
     """``memory`` with the step at ``t`` s (inputs ``k``, its converged p and n) added and
     the entries older than :data:`MEMORY_S` dropped."""
     entry = Memory(np.array([t]), k[None], p[None].astype(np.float32), n[None])
-    return memory.taken(memory.t > t - MEMORY_S).then(entry)
+    keep = memory.t > t - MEMORY_S
+    first = int(np.argmax(keep)) if keep.any() else keep.size
+    if keep[first:].all():  # the newest entries (oldest first): views, one copy in then()
+        m = memory
+        return Memory(
+            m.t[first:], m.inputs[first:], m.pressure[first:], m.eccentricity[first:]
+        ).then(entry)
+    return memory.taken(keep).then(entry)
 
 
 def carried(s: SolverState) -> Memory:
