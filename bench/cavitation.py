@@ -15,7 +15,7 @@ import argparse
 
 import numpy as np
 
-from solver.cavitation.slider import Slider, exact, solve
+from solver.cavitation.slider import Slider, exact, paper_condition, solve
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -58,6 +58,18 @@ def main(argv: list[str] | None = None) -> int:
             f'{np.ptp(d.flux) / abs(d.flux.mean()):.0e} |'
         )
         last = (ep, ef)
+    n = max(int(x) for x in args.nodes.split(','))
+    d, jfo = paper_condition(s, n), solve(s, n)
+    cav = d.x[1:-1][d.p[1:-1] == 0]
+    after = d.x > 2 * s.L / 3
+    print(
+        f"\nthe paper's (38) on the same finite volumes, {n} nodes: p_max "
+        f'{d.p.max():.4f} (JFO {jfo.p.max():.4f}, exact {e.pressure(d.x).max():.4f}), '
+        f'cavity {cav.min():.4f}-{cav.max():.4f} L (JFO {e.x_c:.4f}-{e.x_f:.4f}), '
+        f'pressure peak after the cavity {d.p[after].max():.4f} (JFO {jfo.p[after].max():.4f}), '
+        f'flux through the faces {d.flux.min():.4f}-{d.flux.max():.4f} '
+        f'(JFO {jfo.flux[0]:.4f} through every face)'
+    )
     return 0
 
 

@@ -30,13 +30,14 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
 from solver.cavitation.fbns import History
 from solver.cavitation.fbns import solve as fb_solve
-from solver.errors import ParameterError
+from solver.errors import ConvergenceError, ParameterError
 
 Array = NDArray[np.float64]
 
@@ -141,32 +142,66 @@ class Discrete:
     history: History
 
 
-def solve(s: Slider, n: int, tol: float = 1e-12) -> Discrete:
-    """The mass-conserving (JFO) solution on ``n`` equally spaced nodes (see the module)."""
+def _operators(s: Slider, n: int) -> tuple[Array, Array, Array, sp.csc_matrix, sp.csc_matrix]:
+    """Nodes, face conductances g (n - 1,), full-node Couette fluxes c (n,), and the
+    interior blocks dM/dp, dM/dr of the balance."""
     if n < 5:
         msg = f'n = {n}: need at least 5 nodes'
         raise ParameterError(msg)
     x = np.linspace(0.0, s.L, n)
     dx = x[1] - x[0]
-    h = s.h(x)
     g = s.h(0.5 * (x[1:] + x[:-1])) ** 3 / (12.0 * s.mu * dx)  # (n - 1,) faces
-    c = 0.5 * s.U * h  # Couette flux of a full node's content
-    m = n - 2  # interior unknowns
-
-    def fluxes(p_in: Array, r_in: Array) -> Array:
-        p = np.concatenate([[0.0], p_in, [0.0]])
-        r = np.concatenate([[0.0], r_in, [0.0]])
-        return -g * np.diff(p) + c[:-1] * (1.0 - r[:-1])
-
+    c = 0.5 * s.U * s.h(x)  # Couette flux of a full node's content
+    m = n - 2
     gi, go = g[:-1], g[1:]  # faces i - 1/2 and i + 1/2 of the interior nodes
     Mp = sp.diags([-gi[1:], gi + go, -go[:-1]], [-1, 0, 1], shape=(m, m), format='csc')
     Mr = sp.diags([c[1:-2], -c[1:-1]], [-1, 0], shape=(m, m), format='csc')
+    return x, g, c, Mp, Mr
+
+
+def _fluxes(g: Array, c: Array, p_in: Array, r_in: Array) -> Array:
+    """(n - 1,) total flux through each face, interior p and r given (ends p = r = 0)."""
+    p = np.concatenate([[0.0], p_in, [0.0]])
+    r = np.concatenate([[0.0], r_in, [0.0]])
+    return -g * np.diff(p) + c[:-1] * (1.0 - r[:-1])
+
+
+def solve(s: Slider, n: int, tol: float = 1e-12) -> Discrete:
+    """The mass-conserving (JFO) solution on ``n`` equally spaced nodes (see the module)."""
+    x, g, c, Mp, Mr = _operators(s, n)
+    m = n - 2
 
     def balance(p: Array, r: Array) -> tuple[Array, sp.spmatrix, sp.spmatrix]:
-        q = fluxes(p, r)
+        q = _fluxes(g, c, p, r)
         return q[1:] - q[:-1], Mp, Mr
 
     sol = fb_solve(balance, np.zeros(m), np.zeros(m), s.pressure_scale, 0.5 * s.U * s.h0, tol=tol)
     p = np.concatenate([[0.0], sol.p, [0.0]])
     r = np.concatenate([[0.0], sol.r, [0.0]])
-    return Discrete(x, p, r, fluxes(sol.p, sol.r), sol.history)
+    return Discrete(x, p, r, _fluxes(g, c, sol.p, sol.r), sol.history)
+
+
+def paper_condition(s: Slider, n: int, tol: float = 1e-12, max_iterations: int = 50) -> Discrete:
+    """The same finite volumes closed by the paper's (38) instead: Newton on the full-film
+    balance (r = 0), each update projected onto p >= 0, to its fixed point. With the
+    constant viscosity of this slider the balance is linear, so the fixed point is the
+    full-film solution clipped at zero (the half-Sommerfeld condition); its flux is not
+    the same through every face. ``r`` is returned as zeros."""
+    x, g, c, Mp, _ = _operators(s, n)
+    zero = np.zeros(n - 2)
+    lu = spla.splu(Mp)
+    p = zero
+    hist = History()
+    for _ in range(max_iterations):
+        q = _fluxes(g, c, p, zero)
+        R = q[1:] - q[:-1]
+        p_new = np.maximum(p - lu.solve(R), 0.0)
+        change = float(np.max(np.abs(p_new - p))) / s.pressure_scale
+        hist.residual.append(change)
+        p = p_new
+        if change <= tol:
+            break
+    else:
+        msg = f'paper condition: no fixed point in {max_iterations} updates'
+        raise ConvergenceError(msg)
+    return Discrete(x, np.concatenate([[0.0], p, [0.0]]), np.zeros(n), _fluxes(g, c, p, zero), hist)

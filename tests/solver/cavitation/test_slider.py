@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from solver.cavitation.slider import Slider, exact, solve
+from solver.cavitation.slider import Slider, exact, paper_condition, solve
 from solver.errors import ParameterError
 
 S = Slider()
@@ -56,6 +56,21 @@ def test_pressure_flux_and_fronts_converge_at_first_order(ladder) -> None:
     # the film fraction in the cavity (L1, away from the fronts' cells)
     inside = (d.x > E_.x_c + 2 * dx) & (d.x < E_.x_f - 2 * dx)
     assert np.mean(np.abs(1 - d.r[inside] - E_.film_fraction(d.x[inside]))) <= 0.01
+
+
+def test_the_papers_condition_on_the_same_slider_does_not_conserve_mass(ladder) -> None:
+    n = LEVELS[-1]
+    d, jfo = paper_condition(S, n), ladder[n]
+    assert np.all(d.p >= 0)
+    # (38) at constant viscosity is the full-film solution clipped at zero: through the
+    # cavity the flux is the full Couette flux of the gap, U h / 2, and it varies threefold
+    # (fluid vanishes where the gap opens and appears where it closes)
+    assert d.flux.max() > 2.5 * d.flux.min()
+    assert np.ptp(jfo.flux) <= 1e-12 * jfo.flux.mean()
+    # its cavity starts where the full-film pressure turns negative, ahead of JFO's
+    # rupture, and ends ahead of JFO's reformation
+    cavity = d.x[1:-1][d.p[1:-1] == 0]
+    assert cavity.min() < E_.x_c - 0.05 and cavity.max() < E_.x_f - 0.05
 
 
 def test_a_bad_slider_is_refused_by_name() -> None:
