@@ -20,7 +20,10 @@ reproduce.
 The scheme (:func:`solve`) is the one of the sphere in one dimension: finite volumes on
 nodes, the Poiseuille flux with the gap at the face, the Couette flux of the content
 ``h (1 - r)`` upwind (first order, as in Ausas et al. 2007 and Giacopini et al. 2010), and
-the complementarity of p and r (:mod:`solver.cavitation.fbns`).
+the complementarity of p and r (:mod:`solver.cavitation.fbns`). :func:`step` is the
+unsteady problem in backward Euler, which conserves the content to round-off from step to
+step and settles on :func:`solve`'s answer; :func:`paper_condition` closes the same finite
+volumes with the paper's (38) for comparison.
 """
 
 from __future__ import annotations
@@ -140,6 +143,8 @@ class Discrete:
     flux: Array
     """(n - 1,) the total flux through each face."""
     history: History
+    content: Array | None = None
+    """(n,) the film content ``h (1 - r)`` (per unit density), kept by :func:`step`."""
 
 
 def _operators(s: Slider, n: int) -> tuple[Array, Array, Array, sp.csc_matrix, sp.csc_matrix]:
@@ -178,7 +183,46 @@ def solve(s: Slider, n: int, tol: float = 1e-12) -> Discrete:
     sol = fb_solve(balance, np.zeros(m), np.zeros(m), s.pressure_scale, 0.5 * s.U * s.h0, tol=tol)
     p = np.concatenate([[0.0], sol.p, [0.0]])
     r = np.concatenate([[0.0], sol.r, [0.0]])
-    return Discrete(x, p, r, _fluxes(g, c, sol.p, sol.r), sol.history)
+    return Discrete(x, p, r, _fluxes(g, c, sol.p, sol.r), sol.history, s.h(x) * (1.0 - r))
+
+
+def step(s: Slider, n: int, before: Discrete, dt: float, tol: float = 1e-12) -> Discrete:
+    """One backward-Euler step of ``dt`` of the unsteady mass-conserving problem from
+    ``before`` (its content), with the gap of ``s`` at the step's end: per node
+
+        dx (h (1 - r) - content_before) / dt + q_(i+1/2) - q_(i-1/2) = 0,
+
+    so that the content of the slider changes in a step by exactly the net flux through its
+    ends times ``dt`` (the faces' fluxes telescope)."""
+    if before.content is None or before.content.shape != (n,):
+        msg = f'step: the state before has no content on {n} nodes'
+        raise ParameterError(msg)
+    if not (dt > 0 and math.isfinite(dt)):
+        msg = f'dt = {dt!r}: must be a positive time'
+        raise ParameterError(msg)
+    x, g, c, Mp, Mr = _operators(s, n)
+    dx = x[1] - x[0]
+    h = s.h(x)[1:-1]
+    old = before.content[1:-1]
+    Mr_t = (Mr - sp.diags(dx * h / dt)).tocsc()
+
+    def balance(p: Array, r: Array) -> tuple[Array, sp.spmatrix, sp.spmatrix]:
+        q = _fluxes(g, c, p, r)
+        return dx * (h * (1.0 - r) - old) / dt + q[1:] - q[:-1], Mp, Mr_t
+
+    sol = fb_solve(
+        balance, before.p[1:-1], before.r[1:-1], s.pressure_scale, 0.5 * s.U * s.h0, tol=tol
+    )
+    p = np.concatenate([[0.0], sol.p, [0.0]])
+    r = np.concatenate([[0.0], sol.r, [0.0]])
+    return Discrete(x, p, r, _fluxes(g, c, sol.p, sol.r), sol.history, s.h(x) * (1.0 - r))
+
+
+def flooded(s: Slider, n: int) -> Discrete:
+    """The slider at rest, full of fluid: p = 0, r = 0 (a start for :func:`step`)."""
+    x = np.linspace(0.0, s.L, n)
+    z = np.zeros(n)
+    return Discrete(x, z, z.copy(), np.zeros(n - 1), History(), s.h(x))
 
 
 def paper_condition(s: Slider, n: int, tol: float = 1e-12, max_iterations: int = 50) -> Discrete:

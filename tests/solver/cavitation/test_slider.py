@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
-from solver.cavitation.slider import Slider, exact, paper_condition, solve
+from solver.cavitation.slider import Slider, exact, flooded, paper_condition, solve, step
 from solver.errors import ParameterError
 
 S = Slider()
@@ -78,3 +80,41 @@ def test_a_bad_slider_is_refused_by_name() -> None:
         Slider(eps=1.2)
     with pytest.raises(ParameterError, match='n = 3'):
         solve(S, 3)
+
+
+def _content_change_and_net_inflow(before, after, dt):
+    dx = after.x[1] - after.x[0]
+    change = dx * float(np.sum(after.content[1:-1] - before.content[1:-1]))
+    return change, (after.flux[0] - after.flux[-1]) * dt
+
+
+def test_each_unsteady_step_changes_the_content_by_the_flux_through_the_ends() -> None:
+    n, dt = 101, 0.02
+    d = flooded(S, n)
+    for k in range(30):  # draining from a flooded start, then a squeeze of the gap
+        s = S if k < 15 else replace(S, h0=1.0 + 0.2 * np.sin(0.5 * (k - 14)))
+        after = step(s, n, d, dt)
+        change, inflow = _content_change_and_net_inflow(d, after, dt)
+        scale = float(np.sum(after.content)) * (after.x[1] - after.x[0])
+        assert abs(change - inflow) <= 1e-12 * scale
+        assert np.max(np.abs(after.p * after.r)) <= 1e-9 * S.pressure_scale
+        d = after
+    assert np.any(d.r > 0.1)  # the cavity is there throughout
+
+
+def test_marching_settles_on_the_steady_solution(ladder) -> None:
+    n = LEVELS[0]
+    d = flooded(S, n)
+    for _ in range(40):
+        d = step(S, n, d, 2.0)
+    steady = ladder[n]
+    assert np.max(np.abs(d.p - steady.p)) <= 1e-9 * S.pressure_scale
+    assert np.max(np.abs(d.r - steady.r)) <= 1e-8
+
+
+def test_a_bad_step_is_refused_by_name() -> None:
+    d = flooded(S, 21)
+    with pytest.raises(ParameterError, match='dt = 0'):
+        step(S, 21, d, 0.0)
+    with pytest.raises(ParameterError, match='no content on 31 nodes'):
+        step(S, 31, d, 0.1)
