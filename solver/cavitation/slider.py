@@ -17,10 +17,12 @@ roots give ``x_c`` and ``x_f`` (:func:`exact`): a mass-conserving solution with 
 rupture and an interior reformation, which the paper's condition p = max(q, 0) does not
 reproduce.
 
-The scheme (:func:`solve`) is the one of the sphere in one dimension: finite volumes on
-nodes, the Poiseuille flux with the gap at the face, the Couette flux of the content
-``h (1 - r)`` upwind (first order, as in Ausas et al. 2007 and Giacopini et al. 2010), and
-the complementarity of p and r (:mod:`solver.cavitation.fbns`). :func:`step` is the
+The scheme (:func:`solve`): finite volumes on nodes, the Poiseuille flux with the gap at
+the face, and the Couette flux of the content ``h (1 - r)`` through a face as the face mean
+of ``U h / 2`` (the paper's central differences, to which it reduces in a full film) times
+the film fraction ``1 - r`` of the upwind node (the transport of the cavity, as in Ausas et
+al. 2007 and Giacopini et al. 2010, who take the whole content upwind); the complementarity
+of p and r by :mod:`solver.cavitation.fbns`. :func:`step` is the
 unsteady problem in backward Euler, which conserves the content to round-off from step to
 step and settles on :func:`solve`'s answer; :func:`paper_condition` closes the same finite
 volumes with the paper's (38) for comparison.
@@ -148,15 +150,18 @@ class Discrete:
 
 
 def _operators(s: Slider, n: int) -> tuple[Array, Array, Array, sp.csc_matrix, sp.csc_matrix]:
-    """Nodes, face conductances g (n - 1,), full-node Couette fluxes c (n,), and the
-    interior blocks dM/dp, dM/dr of the balance."""
+    """Nodes, face conductances g (n - 1,), full-film Couette fluxes c (n,; c[i] through
+    face i + 1/2, the last unused), and the interior blocks dM/dp, dM/dr of the balance."""
     if n < 5:
         msg = f'n = {n}: need at least 5 nodes'
         raise ParameterError(msg)
     x = np.linspace(0.0, s.L, n)
     dx = x[1] - x[0]
+    h = s.h(x)
     g = s.h(0.5 * (x[1:] + x[:-1])) ** 3 / (12.0 * s.mu * dx)  # (n - 1,) faces
-    c = 0.5 * s.U * s.h(x)  # Couette flux of a full node's content
+    # Couette flux through face i + 1/2 of a full film: the face mean of the gap, as the
+    # paper's central differences; the film fraction 1 - r is taken upwind (node i)
+    c = np.append(0.25 * s.U * (h[1:] + h[:-1]), 0.0)
     m = n - 2
     gi, go = g[:-1], g[1:]  # faces i - 1/2 and i + 1/2 of the interior nodes
     Mp = sp.diags([-gi[1:], gi + go, -go[:-1]], [-1, 0, 1], shape=(m, m), format='csc')

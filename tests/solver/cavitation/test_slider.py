@@ -39,25 +39,30 @@ def test_mass_is_conserved_through_rupture_and_reformation(ladder) -> None:
         assert np.max(np.abs(d.p * d.r)) <= 1e-9 * S.pressure_scale
 
 
-def test_pressure_flux_and_fronts_converge_at_first_order(ladder) -> None:
+def test_pressure_and_flux_converge_at_second_order_the_fronts_within_cells(ladder) -> None:
     def p_error(d):
         return np.max(np.abs(d.p - E_.pressure(d.x))) / np.max(E_.pressure(d.x))
 
     def flux_error(d):
         return abs(d.flux.mean() - E_.flux) / E_.flux
 
+    def theta_error(d):
+        dx = d.x[1] - d.x[0]
+        inside = (d.x > E_.x_c + 2 * dx) & (d.x < E_.x_f - 2 * dx)
+        return np.mean(np.abs(1 - d.r[inside] - E_.film_fraction(d.x[inside])))
+
+    coarse, fine = ladder[LEVELS[0]], ladder[LEVELS[-1]]
+    ratio = (fine.x.size - 1) / (coarse.x.size - 1)
+    # over a factor of 4 (the order between neighbouring levels jumps with the fronts,
+    # which move a cell at a time)
     for err in (p_error, flux_error):
-        e = [err(ladder[n]) for n in LEVELS]
-        orders = np.log2(np.array(e[:-1]) / np.array(e[1:]))
-        assert np.all((orders > 0.85) & (orders < 1.2)), (err.__name__, e)
-    d = ladder[LEVELS[-1]]
-    dx = d.x[1] - d.x[0]
-    cavity = d.x[d.r > 1e-9]
+        assert np.log(err(coarse) / err(fine)) / np.log(ratio) > 1.6, err.__name__
+    # the film fraction is transported upwind: first order
+    assert 0.8 < np.log(theta_error(coarse) / theta_error(fine)) / np.log(ratio) < 1.3
+    dx = fine.x[1] - fine.x[0]
+    cavity = fine.x[fine.r > 1e-9]
     assert abs(cavity.min() - E_.x_c) <= 2 * dx
     assert abs(cavity.max() - E_.x_f) <= 2 * dx
-    # the film fraction in the cavity (L1, away from the fronts' cells)
-    inside = (d.x > E_.x_c + 2 * dx) & (d.x < E_.x_f - 2 * dx)
-    assert np.mean(np.abs(1 - d.r[inside] - E_.film_fraction(d.x[inside]))) <= 0.01
 
 
 def test_the_papers_condition_on_the_same_slider_does_not_conserve_mass(ladder) -> None:
