@@ -145,8 +145,8 @@ class Discrete:
     flux: Array
     """(n - 1,) the total flux through each face."""
     history: History
-    content: Array | None = None
-    """(n,) the film content ``h (1 - r)`` (per unit density), kept by :func:`step`."""
+    content: Array
+    """(n,) the film content ``h (1 - r)`` (per unit density): where :func:`step` starts."""
 
 
 def _operators(s: Slider, n: int) -> tuple[Array, Array, Array, sp.csc_matrix, sp.csc_matrix]:
@@ -199,7 +199,7 @@ def step(s: Slider, n: int, before: Discrete, dt: float, tol: float = 1e-12) -> 
 
     so that the content of the slider changes in a step by exactly the net flux through its
     ends times ``dt`` (the faces' fluxes telescope)."""
-    if before.content is None or before.content.shape != (n,):
+    if before.content.shape != (n,):
         msg = f'step: the state before has no content on {n} nodes'
         raise ParameterError(msg)
     if not (dt > 0 and math.isfinite(dt)):
@@ -253,4 +253,5 @@ def paper_condition(s: Slider, n: int, tol: float = 1e-12, max_iterations: int =
     else:
         msg = f'paper condition: no fixed point in {max_iterations} updates'
         raise ConvergenceError(msg)
-    return Discrete(x, np.concatenate([[0.0], p, [0.0]]), np.zeros(n), _fluxes(g, c, p, zero), hist)
+    p_all = np.concatenate([[0.0], p, [0.0]])
+    return Discrete(x, p_all, np.zeros(n), _fluxes(g, c, p, zero), hist, s.h(x))
