@@ -15,14 +15,15 @@ from hip_mehl_ros.recording.replay import replay
 
 BAG = Path(__file__).parents[3] / 'bags' / 'subject01-1cycle'
 SETTING = ['--grid', '15x15', '--param', 'tol_N=1e-4', '--param', 'tol_p=1e-6']
-"""Coarse, at tolerances that leave the cycle map no noise of its own at 1e-4."""
+"""Coarse, at tight solver tolerances: the cycle map keeps a noise of 5e-4 to 1e-3 of the
+wear from cycle to cycle (where the contact edge crosses a node)."""
 
 
 @pytest.fixture(scope='module')
 def found(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict, Path]:
     d = tmp_path_factory.mktemp('periodic')
     state = d / 'walking.npz'
-    argv = ['periodic', str(BAG), *SETTING, '--json', '--quiet', '--tol', '1e-4']
+    argv = ['periodic', str(BAG), *SETTING, '--json', '--quiet', '--tol', '2e-3']
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):
         rc = main([*argv, '--save-state', str(state)])
@@ -50,7 +51,8 @@ def test_a_replay_from_the_saved_state_walks_the_periodic_cycle(
     overrides = {'n_theta': 15, 'n_phi': 15, 'grid_grading': 1.0, 'tol_N': 1e-4, 'tol_p': 1e-6}
     s = replay(BAG, out=tmp_path / 'r', overrides=overrides, progress=None, start_state=state)
     assert s.failed == 0 and s.steps == 70
-    assert s.annual_rate == pytest.approx(data['periodic_mm3_per_year'], rel=1e-3)
+    # within the level's noise
+    assert s.annual_rate == pytest.approx(data['periodic_mm3_per_year'], rel=2e-3)
     # the results bag keeps the state it started from: its own replay starts there too
     again = replay(tmp_path / 'r', out=tmp_path / 'r2', overrides=overrides, progress=None)
     assert again.wear_volume == s.wear_volume
