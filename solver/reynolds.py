@@ -78,6 +78,23 @@ def jacobian(grid: Grid, R: float, dt: float, state: LocalState, p: Array) -> sp
     return sp.csc_matrix((data, grid.csc_indices, grid.csc_indptr), shape=(n, n))
 
 
+def stencil_matrix(grid: Grid, J: Array) -> sp.csc_matrix:
+    """A 5-point stencil (5, nt-2, np-2), laid out as :func:`jacobian_stencil`'s (centre,
+    theta-, theta+, phi-, phi+; couplings to rim nodes ignored), as a CSC matrix on the
+    interior unknowns."""
+    n = grid.n_unknowns
+    data = np.concatenate(
+        [
+            J[0].ravel(),
+            J[1, 1:, :].ravel(),
+            J[2, :-1, :].ravel(),
+            J[3, :, 1:].ravel(),
+            J[4, :, :-1].ravel(),
+        ]
+    )[grid.csc_order]
+    return sp.csc_matrix((data, grid.csc_indices, grid.csc_indptr), shape=(n, n))
+
+
 def residual_d_dn(grid: Grid, R: float, dt: float, state: LocalState, p: Array) -> Array:
     """``dR/dn`` at fixed fluid pressure, (n_unknowns, 3)."""
     d = state.d_dn()  # fields (3, nt, np)

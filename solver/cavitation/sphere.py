@@ -1,0 +1,303 @@
+"""The mass-conserving Reynolds rows on the sphere.
+
+The rows of :mod:`solver.reynolds` with the film content ``rho h (1 - r)`` in place of
+``rho h``: the Poiseuille fluxes are the same; the Couette flux through a face is the face
+mean of ``u_theta`` (``u_phi``), the paper's central differences, times the film fraction
+``1 - r`` of the node upwind of that face; the squeeze term is the change of the content.
+With ``r = 0`` they are the rows of (17) (to round-off: the central difference is summed as
+two face means). The scheme is verified in one dimension on the wavy slider
+(:mod:`solver.cavitation.slider`, the same face means and upwind film fraction).
+
+:func:`rows` gives the residual, :func:`jacobians` its derivatives in the fluid pressure
+(through the node coefficients of :func:`solver.film.local_state`) and in the cavity
+fraction, both as 5-point matrices on the interior unknowns (the upwind side of each face
+held fixed: the derivative almost everywhere). :func:`solve_pressure` solves one step at a
+fixed eccentricity (the forward problem) with the complementarity of p and r;
+:func:`fluid_mass` and :func:`rim_inflow` are the two sides of its mass balance. Not yet
+here: the load balance (the eccentricity as an unknown), the solver's state and options.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+import scipy.sparse as sp
+from numpy.typing import NDArray
+
+from solver.cavitation.fbns import History
+from solver.cavitation.fbns import solve as fb_solve
+from solver.film import Kinematics, LocalState, local_state
+from solver.grid import Grid
+from solver.parameters import Parameters
+from solver.reynolds import _geometry, stencil_matrix
+
+Array = NDArray[np.float64]
+
+_jit = numba.njit(cache=True, nogil=True)
+
+
+def content(state: LocalState, r: Array) -> Array:
+    """The film content ``rho h (1 - r)``, (nt, np) kg/m^2."""
+    return state.coeffs.u_t * (1.0 - r)
+
+
+def rows(
+    grid: Grid, R: float, dt: float, state: LocalState, p: Array, r: Array, before: Array
+) -> Array:
+    """The mass-conserving rows at the interior nodes, flattened row-major, kg/s.
+
+    Parameters
+    ----------
+    state : LocalState
+        The node coefficients at ``p`` (:func:`solver.film.local_state`).
+    p : (nt, np) array
+        Fluid pressure, Pa (rim nodes at p_0).
+    r : (nt, np) array
+        Cavity fraction (-), 0 at the rim (flooded).
+    before : (nt, np) array
+        The film content at the start of the step, kg/m^2.
+    """
+    c = state.coeffs
+    out = np.empty((grid.theta.size - 2, grid.phi.size - 2))
+    _rows(*_geometry(grid, R, dt), c.f, c.u_theta, c.u_phi, c.u_t, before, p, r, out)
+    return out.ravel()
+
+
+def jacobians(
+    grid: Grid, R: float, dt: float, state: LocalState, p: Array, r: Array
+) -> tuple[sp.csc_matrix, sp.csc_matrix]:
+    """``d rows / dp`` and ``d rows / dr`` on the interior unknowns, CSC."""
+    c, d = state.coeffs, state.d_dp
+    shape = (5, grid.theta.size - 2, grid.phi.size - 2)
+    Jp, Jr = np.zeros(shape), np.zeros(shape)
+    _jacobians(
+        *_geometry(grid, R, dt),
+        c.f,
+        c.u_theta,
+        c.u_phi,
+        c.u_t,
+        d.f,
+        d.u_theta,
+        d.u_phi,
+        d.u_t,
+        p,
+        r,
+        Jp,
+        Jr,
+    )
+    return stencil_matrix(grid, Jp), stencil_matrix(grid, Jr)
+
+
+@_jit
+def _upwind(a, r_lo, r_hi):  # type: ignore[no-untyped-def]
+    """The film fraction of the node upwind of a face with the mean flux ``a`` (from the
+    lower-index node ``lo`` to ``hi`` when positive) and which one it is (0: lo, 1: hi)."""
+    if a >= 0.0:
+        return 1.0 - r_lo, 0
+    return 1.0 - r_hi, 1
+
+
+@_jit
+def _rows(  # type: ignore[no-untyped-def]
+    s, a_n, a_s, a_w, a_e, R, dt, w_t, w_p, f, u_theta, u_phi, u_t, before, p, r, out
+):
+    for i in range(1, p.shape[0] - 1):
+        si = s[i]
+        for j in range(1, p.shape[1] - 1):
+            q_n = a_n[i] * 0.5 * (f[i, j] + f[i - 1, j]) * (p[i, j] - p[i - 1, j])
+            q_s = a_s[i] * 0.5 * (f[i + 1, j] + f[i, j]) * (p[i + 1, j] - p[i, j])
+            q_w = a_w[j] * 0.5 * (f[i, j] + f[i, j - 1]) * (p[i, j] - p[i, j - 1])
+            q_e = a_e[j] * 0.5 * (f[i, j + 1] + f[i, j]) * (p[i, j + 1] - p[i, j])
+            an = 0.5 * (u_theta[i - 1, j] + u_theta[i, j])
+            as_ = 0.5 * (u_theta[i, j] + u_theta[i + 1, j])
+            aw = 0.5 * (u_phi[i, j - 1] + u_phi[i, j])
+            ae = 0.5 * (u_phi[i, j] + u_phi[i, j + 1])
+            F_n = an * _upwind(an, r[i - 1, j], r[i, j])[0]
+            F_s = as_ * _upwind(as_, r[i, j], r[i + 1, j])[0]
+            F_w = aw * _upwind(aw, r[i, j - 1], r[i, j])[0]
+            F_e = ae * _upwind(ae, r[i, j], r[i, j + 1])[0]
+            div = (F_s - F_n) / w_t[i] + (F_e - F_w) / w_p[j]
+            squeeze = R * si * (u_t[i, j] * (1.0 - r[i, j]) - before[i, j]) / dt
+            out[i - 1, j - 1] = si * (q_s - q_n) + (q_e - q_w) - R * si * (div + squeeze)
+
+
+@_jit
+def _jacobians(  # type: ignore[no-untyped-def]
+    s,
+    a_n,
+    a_s,
+    a_w,
+    a_e,
+    R,
+    dt,
+    w_t,
+    w_p,
+    f,
+    u_theta,
+    u_phi,
+    u_t,
+    df,
+    du_theta,
+    du_phi,
+    du_t,
+    p,
+    r,
+    Jp,
+    Jr,
+):
+    """Into Jp and Jr (5, nt-2, np-2): centre, theta-, theta+, phi-, phi+."""
+    for i in range(1, p.shape[0] - 1):
+        si = s[i]
+        for j in range(1, p.shape[1] - 1):
+            I, K = i - 1, j - 1
+            # Poiseuille, as solver.reynolds._jacobian
+            centre = 0.0
+            k = 0
+            for ni, nj, g in (
+                (i - 1, j, si * a_n[i]),
+                (i + 1, j, si * a_s[i]),
+                (i, j - 1, a_w[j]),
+                (i, j + 1, a_e[j]),
+            ):
+                dp = p[ni, nj] - p[i, j]
+                face = 0.5 * (f[i, j] + f[ni, nj])
+                centre += g * (0.5 * df[i, j] * dp - face)
+                k += 1
+                Jp[k, I, K] = g * (0.5 * df[ni, nj] * dp + face)
+            # Couette through the four faces: -R si (F_out - F_in) / w, F = a (1 - r_up)
+            c = R * si
+            # (lower node, upper node, stencil slot of lower, of upper, 1 / width, mean)
+            for lo_i, lo_j, hi_i, hi_j, slot_lo, slot_hi, inv_w, sign in (
+                (i - 1, j, i, j, 1, 0, 1.0 / w_t[i], -1.0),  # face n: enters
+                (i, j, i + 1, j, 0, 2, 1.0 / w_t[i], 1.0),  # face s: leaves
+                (i, j - 1, i, j, 3, 0, 1.0 / w_p[j], -1.0),  # face w: enters
+                (i, j, i, j + 1, 0, 4, 1.0 / w_p[j], 1.0),  # face e: leaves
+            ):
+                if lo_i == hi_i:
+                    u, du = u_phi, du_phi
+                else:
+                    u, du = u_theta, du_theta
+                a = 0.5 * (u[lo_i, lo_j] + u[hi_i, hi_j])
+                theta, up = _upwind(a, r[lo_i, lo_j], r[hi_i, hi_j])
+                w = -c * sign * inv_w
+                # d/dp of a (1 - r_up): the mean's two nodes
+                if slot_lo == 0:
+                    centre += w * 0.5 * du[lo_i, lo_j] * theta
+                else:
+                    Jp[slot_lo, I, K] += w * 0.5 * du[lo_i, lo_j] * theta
+                if slot_hi == 0:
+                    centre += w * 0.5 * du[hi_i, hi_j] * theta
+                else:
+                    Jp[slot_hi, I, K] += w * 0.5 * du[hi_i, hi_j] * theta
+                # d/dr of the upwind node's film fraction
+                slot = slot_lo if up == 0 else slot_hi
+                Jr[slot, I, K] += -w * a
+            # the squeeze of the content
+            centre -= c * c * du_t[i, j] * (1.0 - r[i, j]) / dt
+            Jr[0, I, K] += c * c * u_t[i, j] / dt
+            Jp[0, I, K] = centre
+
+
+def solve_pressure(
+    P: Parameters,
+    grid: Grid,
+    u_w: Array,
+    kin: Kinematics,
+    before: Array,
+    p0: Array,
+    r0: Array | None = None,
+    tol: float = 1e-10,
+) -> tuple[Array, Array, LocalState, History]:
+    """The fluid pressure and cavity fraction of one step at the fixed eccentricity of
+    ``kin`` (the forward problem), mass-conserving: :func:`rows` = 0 with ``p >= 0``,
+    ``r >= 0``, ``p r = 0`` (:func:`solver.cavitation.fbns.solve`).
+
+    Parameters
+    ----------
+    u_w : (nt, np) array
+        Linear wear, m.
+    before : (nt, np) array
+        The film content at the start of the step, kg/m^2.
+    p0 : (nt, np) array
+        Starting pressure, Pa; its rim values are kept (p_0).
+    r0 : (nt, np) array, optional
+        Starting cavity fraction (default 0).
+
+    Returns
+    -------
+    p, r : (nt, np) arrays
+    state : LocalState
+        The node coefficients at ``p``.
+    history : History
+    """
+    R, dt = P.cup_radius, kin.dt
+    inner = (slice(1, -1), slice(1, -1))
+    r_start = np.zeros(grid.shape) if r0 is None else r0
+
+    def full(p_in: Array, r_in: Array) -> tuple[Array, Array]:
+        p, r = p0.copy(), np.zeros(grid.shape)
+        p[inner] = p_in.reshape(p[inner].shape)
+        r[inner] = r_in.reshape(r[inner].shape)
+        return p, r
+
+    def balance(p_in: Array, r_in: Array) -> tuple[Array, sp.spmatrix, sp.spmatrix]:
+        p, r = full(p_in, r_in)
+        st = local_state(P, grid, p, u_w, kin)
+        Jp, Jr = jacobians(grid, R, dt, st, p, r)
+        return rows(grid, R, dt, st, p, r, before), Jp, Jr
+
+    m_scale = R * R * float(np.max(before)) / dt
+    sol = fb_solve(
+        balance, p0[inner].ravel(), r_start[inner].ravel(), PRESSURE_SCALE, m_scale, tol=tol
+    )
+    p, r = full(sol.p, sol.r)
+    return p, r, local_state(P, grid, p, u_w, kin), sol.history
+
+
+PRESSURE_SCALE = 1e6
+"""Pa: the pressure of the complementarity rows, the size of the loaded zone's film
+pressure."""
+
+
+def fluid_mass(grid: Grid, R: float, content: Array) -> float:
+    """The fluid in the interior control volumes, ``sum R^2 sin(theta) dtheta dphi rho h
+    (1 - r)`` over the interior nodes, kg (the rim nodes hold no balance)."""
+    w = R * R * grid.sin_theta * np.outer(grid.theta_cell_width, grid.phi_cell_width)
+    return float(np.sum((w * content)[1:-1, 1:-1]))
+
+
+def rim_inflow(grid: Grid, R: float, state: LocalState, p: Array, r: Array) -> float:
+    """The mass flow into the interior control volumes through their faces on the rim
+    nodes, kg/s: Poiseuille and Couette, as :func:`rows` takes them. A solution of
+    :func:`rows` = 0 changes :func:`fluid_mass` in a step by exactly this times the step
+    (the interior faces cancel)."""
+    c = state.coeffs
+    f, ut, up = c.f, c.u_theta, c.u_phi
+    sin_face = grid.sin_theta_face[:, 0]
+    Dt, Dp = grid.theta_face_width, grid.phi_face_width
+    wt, wp = grid.theta_cell_width, grid.phi_cell_width
+    J = slice(1, -1)
+
+    def couette(a: Array, r_lo: Array, r_hi: Array) -> Array:
+        return a * np.where(a >= 0.0, 1.0 - r_lo, 1.0 - r_hi)
+
+    total = 0.0
+    # theta faces on the first and the last row, per unit phi width: sin f dp/dtheta, R F
+    for lo, hi, sign in ((0, 1, 1.0), (-2, -1, -1.0)):
+        fm = 0.5 * (f[lo, J] + f[hi, J])
+        a = 0.5 * (ut[lo, J] + ut[hi, J])
+        k = 0 if lo == 0 else -1
+        flux = -sin_face[k] * fm * (p[hi, J] - p[lo, J]) / Dt[k] + R * couette(
+            a, r[lo, J], r[hi, J]
+        )
+        total += sign * float(np.sum(wp[J] * flux))
+    # phi faces on the first and the last column: per unit theta width, over sin(theta)
+    I = slice(1, -1)
+    s = grid.sin_theta[I, 0]
+    for lo, hi, sign in ((0, 1, 1.0), (-2, -1, -1.0)):
+        fm = 0.5 * (f[I, lo] + f[I, hi])
+        a = 0.5 * (up[I, lo] + up[I, hi])
+        k = 0 if lo == 0 else -1
+        flux = -fm * (p[I, hi] - p[I, lo]) / Dp[k] / s + R * couette(a, r[I, lo], r[I, hi])
+        total += sign * float(np.sum(wt[I] * flux))
+    return total
