@@ -12,9 +12,10 @@ two face means). The scheme is verified in one dimension on the wavy slider
 (through the node coefficients of :func:`solver.film.local_state`) and in the cavity
 fraction, both as 5-point matrices on the interior unknowns (the upwind side of each face
 held fixed: the derivative almost everywhere). :func:`solve_pressure` solves one step at a
-fixed eccentricity (the forward problem) with the complementarity of p and r;
-:func:`fluid_mass` and :func:`rim_inflow` are the two sides of its mass balance. Not yet
-here: the load balance (the eccentricity as an unknown), the solver's state and options.
+fixed eccentricity (the forward problem) with the complementarity of p and r,
+:func:`solve_step` one step of the inverse problem (the eccentricity that carries a load);
+:func:`fluid_mass` and :func:`rim_inflow` are the two sides of their mass balance. Not yet
+here: ``Parameters.cavitation`` and the solver's state.
 """
 
 from __future__ import annotations
@@ -22,14 +23,17 @@ from __future__ import annotations
 import numba
 import numpy as np
 import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
-from solver.cavitation.fbns import History
+from solver.cavitation.fbns import ARMIJO, MAX_HALVINGS, History, fischer_burmeister
 from solver.cavitation.fbns import solve as fb_solve
+from solver.errors import ConvergenceError
 from solver.film import Kinematics, LocalState, local_state
 from solver.grid import Grid
+from solver.newton import load_scale
 from solver.parameters import Parameters
-from solver.reynolds import _geometry, stencil_matrix
+from solver.reynolds import _geometry, load, load_derivatives, stencil_matrix
 
 Array = NDArray[np.float64]
 
@@ -59,8 +63,43 @@ def rows(
     """
     c = state.coeffs
     out = np.empty((grid.theta.size - 2, grid.phi.size - 2))
-    _rows(*_geometry(grid, R, dt), c.f, c.u_theta, c.u_phi, c.u_t, before, p, r, out)
+    _rows(
+        *_geometry(grid, R, dt),
+        c.f,
+        c.u_theta,
+        c.u_phi,
+        c.u_t,
+        c.u_theta,
+        c.u_phi,
+        before,
+        p,
+        r,
+        out,
+    )
     return out.ravel()
+
+
+def rows_d_dn(grid: Grid, R: float, dt: float, state: LocalState, p: Array, r: Array) -> Array:
+    """``d rows / dn`` at fixed p and r, (n_unknowns, 3) (the rows are linear in the node
+    coefficients; the upwind side of each face is the flow's)."""
+    c, d = state.coeffs, state.d_dn()
+    out = np.empty((3, grid.theta.size - 2, grid.phi.size - 2))
+    zero = np.zeros(grid.shape)
+    for k in range(3):
+        _rows(
+            *_geometry(grid, R, dt),
+            d.f[k],
+            d.u_theta[k],
+            d.u_phi[k],
+            d.u_t[k],
+            c.u_theta,
+            c.u_phi,
+            zero,
+            p,
+            r,
+            out[k],
+        )
+    return np.ascontiguousarray(out.reshape(3, -1).T)
 
 
 def jacobians(
@@ -99,8 +138,28 @@ def _upwind(a, r_lo, r_hi):  # type: ignore[no-untyped-def]
 
 @_jit
 def _rows(  # type: ignore[no-untyped-def]
-    s, a_n, a_s, a_w, a_e, R, dt, w_t, w_p, f, u_theta, u_phi, u_t, before, p, r, out
+    s,
+    a_n,
+    a_s,
+    a_w,
+    a_e,
+    R,
+    dt,
+    w_t,
+    w_p,
+    f,
+    u_theta,
+    u_phi,
+    u_t,
+    v_theta,
+    v_phi,
+    before,
+    p,
+    r,
+    out,
 ):
+    """The rows into ``out``; the upwind side of each face is that of the face mean of
+    ``v_theta`` (``v_phi``), the fluxes those of ``u_theta`` (``u_phi``)."""
     for i in range(1, p.shape[0] - 1):
         si = s[i]
         for j in range(1, p.shape[1] - 1):
@@ -112,10 +171,14 @@ def _rows(  # type: ignore[no-untyped-def]
             as_ = 0.5 * (u_theta[i, j] + u_theta[i + 1, j])
             aw = 0.5 * (u_phi[i, j - 1] + u_phi[i, j])
             ae = 0.5 * (u_phi[i, j] + u_phi[i, j + 1])
-            F_n = an * _upwind(an, r[i - 1, j], r[i, j])[0]
-            F_s = as_ * _upwind(as_, r[i, j], r[i + 1, j])[0]
-            F_w = aw * _upwind(aw, r[i, j - 1], r[i, j])[0]
-            F_e = ae * _upwind(ae, r[i, j], r[i, j + 1])[0]
+            vn = v_theta[i - 1, j] + v_theta[i, j]
+            vs = v_theta[i, j] + v_theta[i + 1, j]
+            vw = v_phi[i, j - 1] + v_phi[i, j]
+            ve = v_phi[i, j] + v_phi[i, j + 1]
+            F_n = an * _upwind(vn, r[i - 1, j], r[i, j])[0]
+            F_s = as_ * _upwind(vs, r[i, j], r[i + 1, j])[0]
+            F_w = aw * _upwind(vw, r[i, j - 1], r[i, j])[0]
+            F_e = ae * _upwind(ve, r[i, j], r[i, j + 1])[0]
             div = (F_s - F_n) / w_t[i] + (F_e - F_w) / w_p[j]
             squeeze = R * si * (u_t[i, j] * (1.0 - r[i, j]) - before[i, j]) / dt
             out[i - 1, j - 1] = si * (q_s - q_n) + (q_e - q_w) - R * si * (div + squeeze)
@@ -301,3 +364,109 @@ def rim_inflow(grid: Grid, R: float, state: LocalState, p: Array, r: Array) -> f
         flux = -fm * (p[I, hi] - p[I, lo]) / Dp[k] / s + R * couette(a, r[I, lo], r[I, hi])
         total += sign * float(np.sum(wt[I] * flux))
     return total
+
+
+def solve_step(
+    P: Parameters,
+    grid: Grid,
+    u_w: Array,
+    n_prev: Array,
+    omega: Array,
+    dt: float,
+    before: Array,
+    N_ref: Array,
+    p0: Array,
+    r0: Array,
+    n0: Array,
+    *,
+    tol: float = 1e-10,
+    max_iterations: int = 60,
+) -> tuple[Array, Array, Array, LocalState, History]:
+    """One step of the inverse problem, mass-conserving: the pressure, cavity fraction and
+    eccentricity that satisfy :func:`rows` = 0, the complementarity of p and r, and carry
+    the load ``N_ref`` (N, cup frame): one semismooth Newton on (p, r, n), the load rows (26)
+    bordered on as in :mod:`solver.coupled`.
+
+    Converged when the scaled rows, the Fischer-Burmeister rows and the relative load error
+    are all at most ``tol`` (the load error at most ``P.tol_N``).
+
+    Returns
+    -------
+    p, r : (nt, np) arrays
+    n : (3,) array
+    state : LocalState
+    history : History
+
+    Raises
+    ------
+    ConvergenceError
+        No damped step decreases the merit, or not converged in ``max_iterations``.
+    """
+    R = P.cup_radius
+    inner = (slice(1, -1), slice(1, -1))
+    m = grid.n_unknowns
+    m_scale = R * R * float(np.max(before)) / dt
+    N_scale = load_scale(N_ref)
+
+    def full(x: Array) -> tuple[Array, Array, Array]:
+        p, r = p0.copy(), np.zeros(grid.shape)
+        p[inner] = x[:m].reshape(p[inner].shape)
+        r[inner] = x[m : 2 * m].reshape(r[inner].shape)
+        return p, r, x[2 * m :]
+
+    def system(x: Array) -> tuple[Array, LocalState, Array, Array, Array]:
+        p, r, n = full(x)
+        st = local_state(P, grid, p, u_w, Kinematics(n, n_prev, omega, dt))
+        phi, da, db = fischer_burmeister(x[:m] / PRESSURE_SCALE, x[m : 2 * m])
+        F = load(grid, R, st.p_t) - N_ref
+        f = np.concatenate([rows(grid, R, dt, st, p, r, before) / m_scale, phi, F / N_scale])
+        return f, st, da, db, F
+
+    x = np.concatenate([p0[inner].ravel(), r0[inner].ravel(), np.asarray(n0, dtype=float)])
+    f, st, da, db, F = system(x)
+    hist = History()
+    for _ in range(max_iterations):
+        res = float(np.max(np.abs(f[: 2 * m])))
+        load_error = float(np.linalg.norm(F)) / N_scale
+        hist.residual.append(max(res, load_error))
+        if res <= tol and load_error <= min(tol, P.tol_N):
+            p, r, n = full(x)
+            return p, r, n, st, hist
+        p, r, n = full(x)
+        Jp, Jr = jacobians(grid, R, dt, st, p, r)
+        Mn = rows_d_dn(grid, R, dt, st, p, r)
+        Np, Nn = load_derivatives(grid, R, st)
+        J = sp.bmat(
+            [
+                [Jp / m_scale, Jr / m_scale, sp.csc_matrix(Mn / m_scale)],
+                [sp.diags(da / PRESSURE_SCALE), sp.diags(db), None],
+                [sp.csc_matrix(Np / N_scale), None, sp.csc_matrix(Nn / N_scale)],
+            ],
+            format='csc',
+        )
+        try:
+            dx = spla.splu(J).solve(-f)
+        except RuntimeError as exc:
+            msg = f'mass-conserving step: singular Newton matrix (residual {res:.3g})'
+            raise ConvergenceError(msg) from exc
+        merit = 0.5 * float(f @ f)
+        lam = 1.0
+        for _ in range(MAX_HALVINGS):
+            trial = system(x + lam * dx)
+            if (
+                np.all(np.isfinite(trial[0]))
+                and 0.5 * float(trial[0] @ trial[0]) <= (1.0 - 2.0 * ARMIJO * lam) * merit
+            ):
+                break
+            lam *= 0.5
+        else:
+            msg = f'mass-conserving step: no descent step (residual {res:.3g})'
+            raise ConvergenceError(msg)
+        x = x + lam * dx
+        f, st, da, db, F = trial
+        hist.step.append(lam)
+    msg = (
+        f'mass-conserving step did not converge in {max_iterations} updates '
+        f'(residual {hist.residual[-1]:.3g})'
+    )
+    raise ConvergenceError(msg)

@@ -10,7 +10,7 @@ from solver import Parameters, Solver
 from solver.cavitation import sphere
 from solver.film import Kinematics, local_state
 from solver.gait import cup_frame_inputs
-from solver.reynolds import residual
+from solver.reynolds import load, residual
 
 P = Parameters(n_theta=13, n_phi=13, start='separated')
 
@@ -115,3 +115,29 @@ def test_a_cavitating_step_changes_the_fluid_by_the_flow_through_the_rim(omega, 
     mass = sphere.fluid_mass(grid, R, before)
     change = sphere.fluid_mass(grid, R, sphere.content(st, r)) - mass
     assert change == pytest.approx(sphere.rim_inflow(grid, R, st, p, r) * dt, abs=1e-12 * mass)
+
+
+def test_gait_steps_carry_the_load_and_conserve_the_fluid() -> None:
+    # the separated start: a full film for two steps (the paper's answer), then cavities
+    Pt = Parameters(n_theta=13, n_phi=13, start='separated', tol_N=1e-6, tol_p=1e-10)
+    N, W, dt = cup_frame_inputs(Pt)
+    s = Solver(Pt)
+    start = s.state
+    paper = [s.step(load=N[k], omega=W[k], dt=dt) for k in range(6)]
+    grid, R = s.grid, Pt.cup_radius
+    p, r, n = start.pressure, np.zeros(grid.shape), start.eccentricity
+    before = start.rho_h
+    zero = np.zeros(grid.shape)
+    for k in range(6):
+        p, r, n_new, st, _ = sphere.solve_step(Pt, grid, zero, n, W[k], dt, before, N[k], p, r, n)
+        assert np.linalg.norm(load(grid, R, st.p_t) - N[k]) <= 1e-6 * np.linalg.norm(N[k])
+        assert np.max(np.abs(p * r)) <= 1e-3 and np.all(r >= -1e-12)
+        mass = sphere.fluid_mass(grid, R, before)
+        after = sphere.content(st, r)
+        change = sphere.fluid_mass(grid, R, after) - mass
+        assert change == pytest.approx(sphere.rim_inflow(grid, R, st, p, r) * dt, abs=1e-12 * mass)
+        if k < 2:  # no cavity yet: the paper's eccentricity
+            assert np.max(r) <= 1e-12
+            assert np.linalg.norm(n_new - paper[k].eccentricity) <= 1e-5 * np.linalg.norm(n_new)
+        before, n = after, n_new
+    assert np.count_nonzero(r > 1e-9) >= 10  # the cavity that walking opens
