@@ -21,6 +21,13 @@ wear by the trapezoidal rule. ``bdf2`` takes a backward-Euler step where there i
 history: the first step, after a restore without one, after a dropout of the input, and
 where a step grows by more than :data:`solver.solver.BDF2_MAX_RATIO`."""
 
+CAVITATIONS = ('reynolds', 'jfo')
+"""How the Reynolds problem closes where the film would go below the ambient pressure:
+``reynolds`` is the paper's (38), ``p = max(q, 0)`` at every update; ``jfo`` the
+mass-conserving Jakobsson-Floberg-Olsson condition, ``p >= 0``, cavity fraction
+``r >= 0``, ``p r = 0`` with the film content ``rho h (1 - r)``
+(:mod:`solver.cavitation`)."""
+
 PREDICTORS = ('rate', 'cycle')
 """Where the Newton iteration of a step starts: ``rate`` (the default) extrapolates the last
 step's pressure and eccentricity by their rates; ``cycle`` starts from the converged answer
@@ -138,6 +145,9 @@ class Parameters:
     predictor: str = 'rate'
     """Start of the coupled algorithm's iteration: ``'rate'`` or ``'cycle'``
     (:data:`PREDICTORS`)."""
+    cavitation: str = 'reynolds'
+    """``'reynolds'`` (the paper's (38)) or ``'jfo'`` (mass-conserving):
+    :data:`CAVITATIONS`."""
     start: str = 'dry'
     """Initial state: ``'dry'`` (from rest, the film drained under load: the head at the
     dry-contact position of the first load) or ``'separated'`` (centred head, the paper's)."""
@@ -209,6 +219,8 @@ class Parameters:
             _fail('time_scheme', self.time_scheme, f'must be one of {TIME_SCHEMES}')
         if self.predictor not in PREDICTORS:
             _fail('predictor', self.predictor, f'must be one of {PREDICTORS}')
+        if self.cavitation not in CAVITATIONS:
+            _fail('cavitation', self.cavitation, f'must be one of {CAVITATIONS}')
         if self.start not in STARTS:
             _fail('start', self.start, f'must be one of {STARTS}')
 

@@ -9,14 +9,15 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from solver import predictor
+from solver.cavitation import sphere as jfo_sphere
 from solver.closed_form import dry_eccentricity
 from solver.coupled import solve_coupled
 from solver.errors import ConvergenceError, ParameterError
-from solver.film import geometric_gap
+from solver.film import Kinematics, geometric_gap
 from solver.fluid import density
 from solver.grid import Grid, graded_nodes, make_grid
 from solver.linear import Factorization, factorize
-from solver.newton import History, StepProblem, solve_pressure, solve_reference
+from solver.newton import History, Solution, StepProblem, solve_pressure, solve_reference
 from solver.parameters import Parameters
 from solver.reynolds import jacobian_data, residual_d_dn, volume
 from solver.reynolds import load as load_integral
@@ -26,6 +27,9 @@ from solver.wear import wear_rate
 Array = NDArray[np.float64]
 
 RETRY_FACTORS = (2, 4)
+JFO_TOL = 1e-9
+"""Tolerance of the mass-conserving step's scaled rows and complementarity
+(``cavitation='jfo'``; its load to ``tol_N``)."""
 """A sample that does not converge is solved again in 2 and then 4 times its substeps."""
 
 BDF2_MAX_RATIO = 2.4
@@ -89,6 +93,8 @@ class Solver:
             zero.copy(),
             np.zeros(0),
             time_scheme=P.time_scheme,
+            cavitation=P.cavitation,
+            cavity=np.zeros(g.shape) if P.cavitation == 'jfo' else np.zeros(0),
         )
 
     @property
@@ -105,12 +111,18 @@ class Solver:
                 f'steps with {self.parameters.time_scheme!r}'
             )
             raise ParameterError(msg)
+        if state.cavitation != self.parameters.cavitation:
+            msg = (
+                f'the state was made with cavitation {state.cavitation!r}, this solver '
+                f'uses {self.parameters.cavitation!r}'
+            )
+            raise ParameterError(msg)
         for name in ('pressure', 'pressure_rate', 'rho_h', 'wear_depth'):
             if getattr(state, name).shape != shape:
                 msg = f'state.{name} has shape {getattr(state, name).shape}, grid is {shape}'
                 raise ParameterError(msg)
         nnz = self.grid.rows.size
-        for name in ('rho_h_before', 'wear_rate'):
+        for name in ('rho_h_before', 'wear_rate', 'cavity'):
             if getattr(state, name).size and getattr(state, name).shape != shape:
                 msg = f'state.{name} has shape {getattr(state, name).shape}, grid is {shape}'
                 raise ParameterError(msg)
@@ -265,6 +277,57 @@ class Solver:
             substep_error=e,
         )
 
+    def _jfo(
+        self,
+        prob: StepProblem,
+        s: SolverState,
+        w: Array,
+        dt: float,
+        N_ref: Array | None,
+        n_target: Array | None,
+    ) -> tuple[Solution, Array, Any, Any]:
+        """One mass-conserving step (``cavitation='jfo'``, :mod:`solver.cavitation.sphere`)
+        of the problem ``prob``: the solution, the cavity fraction, and the cycle
+        predictor's memory and key when it was looked up."""
+        P, g = self.parameters, self.grid
+        r0 = s.cavity if s.cavity.shape == g.shape else np.zeros(g.shape)
+        memory, k = None, None
+        if N_ref is not None:
+            predicted = np.clip(s.pressure + s.pressure_rate * dt, 0.0, P.pressure_cap)
+            n0 = s.eccentricity + s.eccentricity_rate * dt
+            if P.predictor == 'cycle':
+                memory, k, found = predictor.lookup(s, g.shape, N_ref, w, dt)
+                if found is not None:
+                    predicted, n0 = np.clip(found[0], 0.0, P.pressure_cap), found[1]
+            p, r, n, st, fb = jfo_sphere.solve_step(
+                P,
+                g,
+                s.wear_depth,
+                prob.n_prev,
+                w,
+                prob.dt,
+                prob.u_t_prev,
+                N_ref,
+                predicted,
+                r0,
+                n0,
+                tol=JFO_TOL,
+            )
+        else:
+            assert n_target is not None
+            kin = Kinematics(n_target, prob.n_prev, w, prob.dt)
+            p, r, st, fb = jfo_sphere.solve_pressure(
+                P, g, s.wear_depth, kin, prob.u_t_prev, s.pressure, r0, tol=JFO_TOL
+            )
+            n = np.asarray(n_target, dtype=float)
+        hist = History(
+            pressure=list(fb.residual),
+            load=[],
+            pressure_solves=len(fb.residual) - 1,
+            factorizations=len(fb.residual) - 1,
+        )
+        return Solution(p, n, st, hist), r, memory, k
+
     def _advance(
         self, w: Array, dt: float, N_ref: Array | None, n_target: Array | None
     ) -> StepResult:
@@ -284,7 +347,10 @@ class Solver:
         else:
             prob = StepProblem(P, g, s.wear_depth, s.rho_h, s.eccentricity, w, dt)
         memory, k = None, None
-        if N_ref is not None:
+        cavity = np.zeros(0)
+        if P.cavitation == 'jfo':
+            sol, cavity, memory, k = self._jfo(prob, s, w, dt, N_ref, n_target)
+        elif N_ref is not None:
             # trial eccentricity n^(0) of eq. (43): extrapolated from the last step's rate.
             # Starting at n^(0) = n^(k-1) would sit on the cusp that the Cross law puts into
             # F(n) where the sliding speed vanishes (omega = 0, e_dot = 0).
@@ -328,7 +394,11 @@ class Solver:
             last_omega=w.copy(),
             time_scheme=P.time_scheme,
             clock=s.clock + dt,
+            cavitation=P.cavitation,
+            cavity=cavity,
         )
+        if P.cavitation == 'jfo':  # the film content, rho h (1 - r)
+            self._state = replace(self._state, rho_h=st.coeffs.u_t * (1.0 - cavity))
         if memory is not None and k is not None:
             self._state = predictor.remembered(self._state, memory, k, sol.p, sol.n)
         if P.time_scheme == 'bdf2':

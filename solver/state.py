@@ -74,6 +74,12 @@ class SolverState:
     """(m, nt, np) their converged fluid pressure, Pa, single precision."""
     memory_n: Array = field(default_factory=lambda: np.zeros((0, 3)))
     """(m, 3) their converged n."""
+    cavitation: str = 'reynolds'
+    """The ``Parameters.cavitation`` the state was made with; a solver of the other
+    condition refuses it. With ``'jfo'``, :attr:`rho_h` (and :attr:`rho_h_before`) hold the
+    film content rho h (1 - r)."""
+    cavity: Array = field(default_factory=lambda: np.zeros(0))
+    """(nt, np) cavity fraction r of the last step (``'jfo'``); empty for ``'reynolds'``."""
 
     @property
     def has_history(self) -> bool:
@@ -117,6 +123,8 @@ class SolverState:
             'memory_inputs': self.memory_inputs.copy(),
             'memory_pressure': self.memory_pressure.copy(),
             'memory_n': self.memory_n.copy(),
+            'cavitation': np.array(self.cavitation),
+            'cavity': self.cavity.copy(),
         }
 
     @classmethod
@@ -126,7 +134,8 @@ class SolverState:
         ``pressure_rate``, ``jacobian``, ``last_load`` and ``last_omega`` may be missing (a
         checkpoint of an earlier version): the first two only speed up the next step (zero
         rate, no factorisation to reuse); without the last two, substeps of the next step
-        hold its own load and omega. A state without ``time_scheme`` is backward Euler's;
+        hold its own load and omega. A state without ``time_scheme`` is backward Euler's,
+        one without ``cavitation`` the paper's condition's;
         one without the BDF2 history starts it with a backward-Euler step; one without the
         cycle predictor's memory starts it empty.
         """
@@ -166,6 +175,8 @@ class SolverState:
                 memory_n=np.array(arrays.get('memory_n', np.zeros((0, 3))), dtype=float).reshape(
                     -1, 3
                 ),
+                cavitation=str(np.asarray(arrays.get('cavitation', 'reynolds'))),
+                cavity=np.array(arrays.get('cavity', ()), dtype=float),
             )
         except KeyError as exc:
             msg = f'solver state is missing the array {exc.args[0]!r}'
