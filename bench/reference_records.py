@@ -127,21 +127,35 @@ class Record:
 
     @classmethod
     def from_json(cls, data: dict[str, Any]) -> Record:
+        """The record of ``data``; a BDF2 level counts as settled only if its cycles still
+        pass :func:`solver.periodic.settled` at :data:`LADDER_TOL` (a record settled by
+        an earlier, looser test does not)."""
+        from solver.periodic import settled
+
+        level = Level(data['nodes'], data['substeps'], data.get('time_scheme', 'euler'))
+        wear = list(data['cycle_wear_mm3_per_year'])
+        done = bool(data['periodic'])
+        if level.scheme == 'bdf2' and done:
+            done = settled(wear, 3, LADDER_TOL)
         return cls(
             data['source'],
-            Level(data['nodes'], data['substeps'], data.get('time_scheme', 'euler')),
-            list(data['cycle_wear_mm3_per_year']),
+            level,
+            wear,
             data['first_cycle'],
             data['latest_cycle'],
             float(data['seconds']),
-            bool(data['periodic']),
+            done,
             {k: data[k] for k in EXTRA if k in data},
         )
 
 
+LADDER_TOL = 3e-3
+"""The tolerance the periodic ladder's levels are settled to (``--tol`` of its runs)."""
+
 EXTRA = (
     'periodic_mm3_per_year',
     'noise',
+    'tail',
     'residuals',
     'mixed',
     'cycles_played',
