@@ -27,6 +27,7 @@ READ_ONLY = (
     'band_phi_lo',
     'band_phi_hi',
     'start',
+    'cavitation',
     'qos_depth',
     'wrench_topic',
     'twist_topic',
@@ -35,7 +36,8 @@ READ_ONLY = (
     'pressure_image',
     'solver_process',
 )
-"""Parameters fixed for the node's life (the grid, the subscriptions, the views)."""
+"""Parameters fixed for the node's life (the grid, the start and the cavitation condition
+the state is made of, the subscriptions, the views)."""
 SOLVER_FIELDS = tuple(f.name for f in fields(Parameters))
 NODE_DEFAULTS: dict[str, Any] = {
     'wrench_topic': '/hip/wrench',
