@@ -115,6 +115,14 @@ def _per_step(
     }
 
 
+def _tail(r: Record) -> float | None:
+    """The change of a BDF2 level's periodic wear still to come, mm^3/year
+    (:func:`solver.periodic.tail`); None for a marched level."""
+    from solver.periodic import tail
+
+    return tail(r.cycle_wear, 3) if r.level.scheme == 'bdf2' else None
+
+
 def _median(orders: np.ndarray) -> float:
     finite = orders[np.isfinite(orders)]
     return float(np.median(finite)) if finite.size else math.nan
@@ -139,6 +147,7 @@ def analyse(source: str) -> str:
             'cycle_wear_mm3_per_year': r.cycle_wear,
             'periodic_mm3_per_year': r.periodic_wear,
             'noise_mm3_per_year': r.extra.get('noise'),
+            'tail_mm3_per_year': _tail(r),
             'periodic': r.done,
             'seconds_per_cycle': r.seconds / max(len(r.cycle_wear), 1),
         }
@@ -203,9 +212,10 @@ def analyse(source: str) -> str:
         out[which] = entry
     lines.append('')
     lines.append(
-        '| level | cycles | settled | wear per cycle (first, ..., last) | periodic | s/cycle |'
+        '| level | cycles | settled | wear per cycle (first, ..., last) | periodic | '
+        'still to come | s/cycle |'
     )
-    lines.append('|---|---|---|---|---|---|')
+    lines.append('|---|---|---|---|---|---|---|')
     for name, lv in out['levels'].items():
         w = lv['cycle_wear_mm3_per_year']
         shown = ', '.join(f'{x:.3g}' for x in (w if len(w) <= 6 else [*w[:3], *w[-3:]]))
@@ -213,8 +223,10 @@ def analyse(source: str) -> str:
         periodic = f'{lv["periodic_mm3_per_year"]:.3f}' + (
             f' +- {noise:.3f}' if noise is not None else ''
         )
+        t = lv['tail_mm3_per_year']
         lines.append(
             f'| {name} | {len(w)} | {lv["periodic"]} | {shown} | {periodic} '
+            f'| {"-" if t is None else "unbounded" if math.isinf(t) else f"{t:+.3f}"} '
             f'| {lv["seconds_per_cycle"]:.0f} |'
         )
     path = ladder.RECORDS / f'{source}.json'
