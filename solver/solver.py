@@ -387,7 +387,8 @@ class Solver:
             eccentricity_rate=(sol.n - s.eccentricity) / dt,
             pressure=sol.p,
             pressure_rate=(sol.p - s.pressure) / dt,
-            rho_h=st.coeffs.u_t,
+            # the film content: rho h (1 - r) with the mass-conserving condition
+            rho_h=jfo_sphere.content(st, cavity) if P.cavitation == 'jfo' else st.coeffs.u_t,
             wear_depth=u_w,
             jacobian=jacobian,
             last_load=np.zeros(0) if N_ref is None else N_ref.copy(),
@@ -397,8 +398,6 @@ class Solver:
             cavitation=P.cavitation,
             cavity=cavity,
         )
-        if P.cavitation == 'jfo':  # the film content, rho h (1 - r)
-            self._state = replace(self._state, rho_h=st.coeffs.u_t * (1.0 - cavity))
         if memory is not None and k is not None:
             self._state = predictor.remembered(self._state, memory, k, sol.p, sol.n)
         if P.time_scheme == 'bdf2':

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any, TypeVar
 
 import numpy as np
 import scipy.sparse as sp
@@ -99,21 +100,23 @@ def solve(
         Not converged in ``max_iterations`` updates, a singular Newton matrix, or no damped
         step that decreases the merit.
     """
-    p, r = np.asarray(p0, dtype=float).copy(), np.asarray(r0, dtype=float).copy()
+    n = np.asarray(p0).size
+    x = np.concatenate([np.asarray(p0, dtype=float), np.asarray(r0, dtype=float)])
     hist = History()
 
-    def system(p: Array, r: Array) -> tuple[Array, sp.spmatrix, sp.spmatrix, Array, Array]:
-        """The scaled residual (2 n,), dM/dp, dM/dr and the partials of phi."""
+    def system(x: Array) -> tuple[Array, sp.spmatrix, sp.spmatrix, Array, Array]:
+        """The scaled residual (2 n,), dM/dp, dM/dr and the partials of phi at (p, r)."""
+        p, r = x[:n], x[n:]
         M, Mp, Mr = balance(p, r)
         phi, da, db = fischer_burmeister(p / p_scale, r)
         return np.concatenate([M / m_scale, phi]), Mp, Mr, da, db
 
-    f, Mp, Mr, da, db = system(p, r)
+    f, Mp, Mr, da, db = system(x)
     for _ in range(max_iterations):
         res = float(np.max(np.abs(f)))
         hist.residual.append(res)
         if res <= tol:
-            return Solution(p, r, hist)
+            return Solution(x[:n].copy(), x[n:].copy(), hist)
         J = sp.bmat(
             [
                 [Mp / m_scale, Mr / m_scale],
@@ -121,27 +124,54 @@ def solve(
             ],
             format='csc',
         )
-        try:
-            dx = spla.splu(J).solve(-f)
-        except RuntimeError as exc:  # exactly singular
-            msg = f'Fischer-Burmeister Newton: singular Newton matrix (residual {res:.3g})'
-            raise ConvergenceError(msg) from exc
-        n = p.size
-        merit = 0.5 * float(f @ f)
-        lam = 1.0
-        for _ in range(MAX_HALVINGS):
-            p_new, r_new = p + lam * dx[:n], r + lam * dx[n:]
-            f_new, Mp_new, Mr_new, da_new, db_new = system(p_new, r_new)
-            if 0.5 * float(f_new @ f_new) <= (1.0 - 2.0 * ARMIJO * lam) * merit:
-                break
-            lam *= 0.5
-        else:
-            msg = f'Fischer-Burmeister Newton: no descent step (residual {res:.3g})'
-            raise ConvergenceError(msg)
+        x, lam, (f, Mp, Mr, da, db) = damped_update(
+            J, f, x, system, 'Fischer-Burmeister Newton', res
+        )
         hist.step.append(lam)
-        p, r, f, Mp, Mr, da, db = p_new, r_new, f_new, Mp_new, Mr_new, da_new, db_new
     msg = (
         f'Fischer-Burmeister Newton did not converge in {max_iterations} updates '
         f'(residual {hist.residual[-1]:.3g}, tol {tol:g})'
     )
+    raise ConvergenceError(msg)
+
+
+System = TypeVar('System', bound=tuple[Any, ...])
+
+
+def damped_update(
+    J: sp.csc_matrix,
+    f: Array,
+    x: Array,
+    system: Callable[[Array], System],
+    label: str,
+    residual: float,
+) -> tuple[Array, float, System]:
+    """The Newton step ``J dx = -f`` from ``x``, damped by the Armijo line search on
+    ``|f|^2 / 2``: the new point, the damping factor and ``system`` there (whose first item
+    is the residual).
+
+    Raises
+    ------
+    ConvergenceError
+        ``J`` is singular, or no damped step decreases the merit (named by ``label``, with
+        the current ``residual``).
+    """
+    try:
+        dx = spla.splu(J).solve(-f)
+    except RuntimeError as exc:  # exactly singular
+        msg = f'{label}: singular Newton matrix (residual {residual:.3g})'
+        raise ConvergenceError(msg) from exc
+    merit = 0.5 * float(f @ f)
+    lam = 1.0
+    for _ in range(MAX_HALVINGS):
+        x_new = x + lam * dx
+        trial = system(x_new)
+        f_new = trial[0]
+        if (
+            np.all(np.isfinite(f_new))
+            and 0.5 * float(f_new @ f_new) <= (1.0 - 2.0 * ARMIJO * lam) * merit
+        ):
+            return x_new, lam, trial
+        lam *= 0.5
+    msg = f'{label}: no descent step (residual {residual:.3g})'
     raise ConvergenceError(msg)

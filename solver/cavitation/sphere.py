@@ -23,10 +23,9 @@ from __future__ import annotations
 import numba
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
-from solver.cavitation.fbns import ARMIJO, MAX_HALVINGS, History, fischer_burmeister
+from solver.cavitation.fbns import History, damped_update, fischer_burmeister
 from solver.cavitation.fbns import solve as fb_solve
 from solver.errors import ConvergenceError
 from solver.film import Kinematics, LocalState, local_state
@@ -213,7 +212,9 @@ def _jacobians(  # type: ignore[no-untyped-def]
         si = s[i]
         for j in range(1, p.shape[1] - 1):
             I, K = i - 1, j - 1
-            # Poiseuille, as solver.reynolds._jacobian
+            # Poiseuille, as solver.reynolds._jacobian (written out, not called: numba's
+            # on-disk cache does not see a change to a kernel of another file, see
+            # solver.film)
             centre = 0.0
             k = 0
             for ni, nj, g in (
@@ -444,26 +445,7 @@ def solve_step(
             ],
             format='csc',
         )
-        try:
-            dx = spla.splu(J).solve(-f)
-        except RuntimeError as exc:
-            msg = f'mass-conserving step: singular Newton matrix (residual {res:.3g})'
-            raise ConvergenceError(msg) from exc
-        merit = 0.5 * float(f @ f)
-        lam = 1.0
-        for _ in range(MAX_HALVINGS):
-            trial = system(x + lam * dx)
-            if (
-                np.all(np.isfinite(trial[0]))
-                and 0.5 * float(trial[0] @ trial[0]) <= (1.0 - 2.0 * ARMIJO * lam) * merit
-            ):
-                break
-            lam *= 0.5
-        else:
-            msg = f'mass-conserving step: no descent step (residual {res:.3g})'
-            raise ConvergenceError(msg)
-        x = x + lam * dx
-        f, st, da, db, F = trial
+        x, lam, (f, st, da, db, F) = damped_update(J, f, x, system, 'mass-conserving step', res)
         hist.step.append(lam)
     msg = (
         f'mass-conserving step did not converge in {max_iterations} updates '
