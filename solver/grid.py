@@ -21,6 +21,8 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
+from solver.sparse_lu import MAX_UNKNOWNS, Pattern, symbolic
+
 Array = NDArray[np.float64]
 
 
@@ -83,6 +85,9 @@ class Grid:
     """Column pointers of the permuted Jacobian."""
     lu_order: NDArray[np.int64]
     """Permutation taking pattern-ordered values to the permuted CSC order."""
+    lu_fill: Pattern | None
+    """The filled pattern of the LU in that order (:mod:`solver.sparse_lu`), its slots in
+    the order of ``rows``, ``cols``; None above ``sparse_lu.MAX_UNKNOWNS`` unknowns."""
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -180,6 +185,7 @@ def make_grid(
     slot = _slots(rows, cols, m)
     perm_c = _fill_reducing_order(rows, cols, m)
     lu_slot = _slots(perm_c[rows], perm_c[cols], m)
+    lu_fill = symbolic(perm_c[rows], perm_c[cols], m) if m <= MAX_UNKNOWNS else None
     return Grid(
         theta=theta,
         phi=phi,
@@ -206,6 +212,7 @@ def make_grid(
         lu_indices=lu_slot.indices.astype(np.int32),
         lu_indptr=lu_slot.indptr.astype(np.int32),
         lu_order=lu_slot.data.astype(np.int64) - 1,
+        lu_fill=lu_fill,
     )
 
 
