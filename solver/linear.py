@@ -47,6 +47,8 @@ class Factorization(NamedTuple):
 
     def solve(self, b: Array) -> Array:
         """``J^-1 b`` for b of shape (n,) or (n, k)."""
+        if isinstance(self.lu, sparse_lu.LU):
+            return self.lu.solve(b, self.perm)
         x = np.empty_like(b)
         x[self.perm] = self.lu.solve(b[self.perm])
         return x

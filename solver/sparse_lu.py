@@ -57,11 +57,25 @@ class LU(NamedTuple):
     values: Array
     """(nnz,) ``L`` (strictly lower part) and ``U`` (the rest)."""
 
-    def solve(self, b: Array) -> Array:
-        """``A^-1 b`` for ``b`` of shape (m,) or (m, k)."""
-        x = np.array(b, dtype=float, order='C')
-        X = x.reshape(x.shape[0], -1)
-        _substitute(self.pattern.indptr, self.pattern.indices, self.pattern.diag, self.values, X)
+    def solve(self, b: Array, perm: Index | None = None) -> Array:
+        """``A^-1 b`` for ``b`` of shape (m,) or (m, k).
+
+        With ``perm`` (m,), the factorised matrix is ``A[perm][:, perm]`` of a matrix ``A``
+        in another order, and the solve is with that ``A``: ``x[perm] = LU^-1 b[perm]``.
+        """
+        B = np.asarray(b, dtype=float)
+        x = np.empty_like(B)
+        order = np.arange(B.shape[0]) if perm is None else perm
+        p = self.pattern
+        _substitute(
+            p.indptr,
+            p.indices,
+            p.diag,
+            self.values,
+            order,
+            B.reshape(B.shape[0], -1),
+            x.reshape(B.shape[0], -1),
+        )
         return x
 
 
@@ -195,10 +209,14 @@ def _eliminate(
 
 @numba.njit(cache=True)
 def _substitute(
-    indptr: Index, indices: Index, diag: Index, v: Array, X: Array
+    indptr: Index, indices: Index, diag: Index, v: Array, perm: Index, B: Array, out: Array
 ) -> None:  # pragma: no cover - compiled
-    """Overwrite ``X`` (m, k) with ``U^-1 L^-1 X``."""
-    m, k = X.shape
+    """``out[perm] = U^-1 L^-1 B[perm]`` for ``B`` and ``out`` (m, k)."""
+    m, k = B.shape
+    X = np.empty((m, k))
+    for i in range(m):
+        for c in range(k):
+            X[i, c] = B[perm[i], c]
     for i in range(m):
         for p in range(indptr[i], diag[i]):
             j = indices[p]
@@ -212,3 +230,4 @@ def _substitute(
         d = v[diag[i]]
         for c in range(k):
             X[i, c] /= d
+            out[perm[i], c] = X[i, c]
