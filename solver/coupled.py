@@ -19,9 +19,10 @@ bordered Newton stalls:
 * a node in contact moves at most to the switch point of the *new* eccentricity
   (:meth:`StepProblem.with_interior` with ``n``).
 
-The first update of a step reuses the previous step's last factorisation, and near
-convergence the last one is reused (chord steps) while the ``p_t`` change keeps
-contracting: a factorisation costs several updates' worth of everything else. If the loop
+The first update of a step reuses the previous step's last factorisation when the caller
+gives it (a start extrapolated from the last step's rate; a start from the gait's last
+cycle is close enough for a Newton update of its own), and near convergence the last one
+is reused (chord steps) while the ``p_t`` change keeps contracting: a factorisation costs several updates' worth of everything else. If the loop
 has not converged in :data:`JOINT_ITERATIONS` updates (at most
 ``Parameters.max_pressure_iterations``), or an update cannot be made finite, the step falls
 back to :func:`solver.newton.solve_nested` from the step's own starting point, with the same

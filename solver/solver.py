@@ -357,14 +357,20 @@ class Solver:
             trials: tuple[Array, ...] = (s.eccentricity + s.eccentricity_rate * dt, s.eccentricity)
             if P.algorithm == 'coupled':
                 predicted = np.clip(s.pressure + s.pressure_rate * dt, 0.0, P.pressure_cap)
+                found = None
                 if P.predictor == 'cycle':
                     memory, k, found = predictor.lookup(s, g.shape, N_ref, w, dt)
                     if found is not None:
                         predicted = np.clip(found[0], 0.0, P.pressure_cap)
                         trials = (found[1], *trials)
-                if self._factor is None and s.jacobian.size:
+                # a start from the last cycle is within about 1e-4 of the answer: a Newton
+                # update at it (its own factorisation) lands within tol_p, where a chord
+                # update with the previous step's factorisation (another load) takes three
+                # more updates and a factorisation more
+                if found is None and self._factor is None and s.jacobian.size:
                     self._factor = factorize(g, s.jacobian)
-                sol = solve_coupled(prob, N_ref, trials, s.pressure, predicted, self._factor)
+                factor = None if found is not None else self._factor
+                sol = solve_coupled(prob, N_ref, trials, s.pressure, predicted, factor)
             else:
                 sol = solve_reference(prob, N_ref, trials, s.pressure)
         else:
