@@ -234,13 +234,15 @@ def run_periodic_level(
         started = start_from.name
     assert rec is not None
     clock = [time.perf_counter()]
+    recorded = list(rec.cycle_wear) if resume is not None else []
 
     def after_cycle(it: Iteration, results: list[Any]) -> None:
         assert rec is not None
         now = time.perf_counter()
         rec.seconds += now - clock[0]
         clock[0] = now
-        rec.cycle_wear = [annual_wear_rate(w) for w in it.wear]
+        # the cycles on record stay as recorded (a unit round trip may move a last bit)
+        rec.cycle_wear = recorded + [annual_wear_rate(w) for w in it.wear[len(recorded) :]]
         if len(it.wear) == 1:
             rec.first = _series(results)
         rec.latest = _series(results)

@@ -19,10 +19,11 @@ bordered Newton stalls:
 * a node in contact moves at most to the switch point of the *new* eccentricity
   (:meth:`StepProblem.with_interior` with ``n``).
 
-The first update of a step reuses the previous step's last factorisation when the caller
-gives it (a start extrapolated from the last step's rate; a start from the gait's last
-cycle is close enough for a Newton update of its own), and near convergence the last one
-is reused (chord steps) while the ``p_t`` change keeps contracting: a factorisation costs several updates' worth of everything else. If the loop
+Each step starts with a Newton update of its own (a factorisation at its start: a chord
+update with the previous step's factorisation, made at another load, took more updates
+and more factorisations on every start measured, docs/benchmarks.md), and near
+convergence the last factorisation is reused (chord steps) while the ``p_t`` change keeps
+contracting: a factorisation costs several updates' worth of everything else. If the loop
 has not converged in :data:`JOINT_ITERATIONS` updates (at most
 ``Parameters.max_pressure_iterations``), or an update cannot be made finite, the step falls
 back to :func:`solver.newton.solve_nested` from the step's own starting point, with the same
@@ -69,7 +70,6 @@ def solve_coupled(
     trials: tuple[Array, ...],
     p0: Array,
     predicted: Array | None = None,
-    factor: Factorization | None = None,
 ) -> Solution:
     """Pressure and eccentricity that carry ``N_ref`` (N, cup frame) for one time step.
 
@@ -85,13 +85,10 @@ def solve_coupled(
         Pressure of the previous step, Pa (start of the fallback).
     predicted : (nt, np) array, optional
         Predicted pressure of this step, Pa (start of the joint loop); ``p0`` if omitted.
-    factor : Factorization, optional
-        The last factorisation of the previous step (``Solution.factor``): the first update
-        is a chord step with it, which costs no factorisation.
     """
     hist = History()
     start = p0 if predicted is None else predicted
-    sol = _joint_newton(prob, N_ref, np.array(trials[0], dtype=float), start, hist, factor)
+    sol = _joint_newton(prob, N_ref, np.array(trials[0], dtype=float), start, hist)
     if sol is not None:
         return sol
     return solve_nested(prob, N_ref, trials, p0, hist)
@@ -103,7 +100,6 @@ def _joint_newton(
     n: Array,
     p: Array,
     hist: History,
-    factor: Factorization | None,
 ) -> Solution | None:
     """The joint loop; None when it does not converge."""
     P, grid = prob.P, prob.grid
@@ -112,13 +108,12 @@ def _joint_newton(
     F = prob.load(st) - N_ref
     change, last_change, settled = np.inf, np.inf, False
     toggles: list[bool] = []
+    factor: Factorization | None = None
     Xn: Array | None = None  # J^-1 dR/dn of the last factorisation
-    if factor is not None and factor.values.shape != grid.rows.shape:
-        factor = None
     for _ in range(min(JOINT_ITERATIONS, P.max_pressure_iterations)):
         hist.load.append(float(np.linalg.norm(F)) / scale)
         if change <= P.tol_p and settled and hist.load[-1] <= P.tol_N:
-            return Solution(p, n, st, hist, factor)
+            return Solution(p, n, st, hist)
         chord = settled and change < REUSE_BELOW and change <= REUSE_CONTRACTION * last_change
         R = prob.residual(p, st)
         if factor is None or not (Xn is None or chord):
@@ -128,7 +123,7 @@ def _joint_newton(
                 return None
             hist.factorizations += 1
             Xn = None
-        if Xn is None:  # a new factorisation, or the first step with the previous one
+        if Xn is None:  # a new factorisation
             X = factor.solve(np.column_stack([-R, residual_d_dn(grid, prob.R, prob.dt, st, p)]))
             x0, Xn = X[:, 0], X[:, 1:]
         else:  # chord step: the sensitivity to n is kept as well
@@ -166,5 +161,5 @@ def _joint_newton(
         error = float(np.linalg.norm(F)) / scale
         if error <= P.tol_N:
             hist.load.append(error)
-            return Solution(p, n, st, hist, factor)
+            return Solution(p, n, st, hist)
     return None

@@ -71,8 +71,6 @@ class Solution:
     n: Array
     state: LocalState
     history: History
-    factor: Factorization | None = None
-    """The last factorisation of the Reynolds Jacobian, when the algorithm keeps it."""
 
 
 def relaxation(P: Parameters, n_norm: float) -> float:

@@ -16,7 +16,7 @@ from solver.errors import ConvergenceError, ParameterError
 from solver.film import Kinematics, geometric_gap
 from solver.fluid import density
 from solver.grid import Grid, graded_nodes, make_grid
-from solver.linear import Factorization, factorize
+from solver.linear import factorize
 from solver.newton import History, Solution, StepProblem, solve_pressure, solve_reference
 from solver.parameters import Parameters
 from solver.reynolds import jacobian_data, residual_d_dn, volume
@@ -50,8 +50,6 @@ class Solver:
         self.parameters = parameters or Parameters()
         self.grid: Grid = grid_for(self.parameters)
         self._state = self.initial_state()
-        self._factor: Factorization | None = None
-        """The factorisation of ``state.jacobian``, made again after a restore."""
         self._compile()
 
     def _compile(self) -> None:
@@ -62,8 +60,8 @@ class Solver:
             self.parameters, g, s.wear_depth, s.rho_h, s.eccentricity, np.zeros(3), 1.0
         )
         st = prob.evaluate(s.pressure, s.eccentricity)
-        prob.residual(s.pressure, st)
-        jacobian_data(g, prob.R, prob.dt, st, s.pressure)
+        R = prob.residual(s.pressure, st)
+        factorize(g, jacobian_data(g, prob.R, prob.dt, st, s.pressure)).solve(R)
         residual_d_dn(g, prob.R, prob.dt, st, s.pressure)
 
     def initial_state(self, load: ArrayLike | None = None) -> SolverState:
@@ -91,7 +89,6 @@ class Solver:
             zero,
             rho_h,
             zero.copy(),
-            np.zeros(0),
             time_scheme=P.time_scheme,
             cavitation=P.cavitation,
             cavity=np.zeros(g.shape) if P.cavitation == 'jfo' else np.zeros(0),
@@ -121,16 +118,11 @@ class Solver:
             if getattr(state, name).shape != shape:
                 msg = f'state.{name} has shape {getattr(state, name).shape}, grid is {shape}'
                 raise ParameterError(msg)
-        nnz = self.grid.rows.size
         for name in ('rho_h_before', 'wear_rate', 'cavity'):
             if getattr(state, name).size and getattr(state, name).shape != shape:
                 msg = f'state.{name} has shape {getattr(state, name).shape}, grid is {shape}'
                 raise ParameterError(msg)
-        if state.jacobian.size not in (0, nnz):
-            msg = f'state.jacobian has {state.jacobian.size} values, the grid pattern {nnz}'
-            raise ParameterError(msg)
         self._state = SolverState.from_arrays(state.to_arrays())
-        self._factor = None
 
     def step(
         self,
@@ -182,7 +174,7 @@ class Solver:
             raise ParameterError(msg)
         N = None if load is None else _vector('load', load)
         n = None if eccentricity is None else _vector('eccentricity', eccentricity)
-        P, s0, factor0 = self.parameters, self._state, self._factor
+        P, s0 = self.parameters, self._state
         # inputs linear in time from the last sample's (held where there is none)
         w0 = s0.last_omega if (s0.last_omega.size and not after_gap) else w
         N0 = s0.last_load if (N is not None and s0.last_load.size and not after_gap) else N
@@ -201,14 +193,14 @@ class Solver:
         # the retry ladder: the same interval in more, shorter steps (each from the state
         # before the sample; the coupled algorithm has already tried its nested fallback)
         for retry, factor in enumerate(RETRY_FACTORS, start=1):
-            self._state, self._factor = start, factor0
+            self._state = start
             try:
                 r = self._interval(factor * P.substeps, inputs, float(dt))
             except ConvergenceError as exc:
                 failure = exc
                 continue
             return replace(r, retries=retry)
-        self._state, self._factor = s0, factor0
+        self._state = s0
         k = [f * P.substeps for f in RETRY_FACTORS]
         msg = f'{failure}; retried in {" and ".join(map(str, k))} substeps, neither converged'
         raise ConvergenceError(msg) from failure
@@ -218,7 +210,7 @@ class Solver:
         ``(w0, w, N0, N, n0, n)`` interpolated linearly; a failed substep leaves the state
         as before the interval."""
         w0, w, N0, N, n0, n = inputs
-        s0, factor0 = self._state, self._factor
+        s0 = self._state
         results: list[StepResult] = []
         try:
             for i in range(1, k + 1):
@@ -233,7 +225,7 @@ class Solver:
                     )
                 )
         except Exception:  # a failed substep: the state as before the sample
-            self._state, self._factor = s0, factor0
+            self._state = s0
             raise
         r = results[-1]
         self._state = replace(self._state, substeps_used=k)
@@ -255,12 +247,12 @@ class Solver:
         increment) or 2k reaches ``max_substeps``; the 2k answer is kept. The first 2k is
         half the last sample's count (k at least ``substeps``), so that a calm interval
         steps back down."""
-        P, s0, factor0 = self.parameters, self._state, self._factor
+        P, s0 = self.parameters, self._state
         k = max(P.substeps, s0.substeps_used // 4)
         coarse = self._interval(k, inputs, dt)
         cost = [coarse]
         while True:
-            self._state, self._factor = s0, factor0
+            self._state = s0
             fine = self._interval(2 * k, inputs, dt)
             cost.append(fine)
             e = _doubling_error(coarse, fine, s0.wear_scale) / P.substep_tol
@@ -363,14 +355,7 @@ class Solver:
                     if found is not None:
                         predicted = np.clip(found[0], 0.0, P.pressure_cap)
                         trials = (found[1], *trials)
-                # a start from the last cycle is within about 1e-4 of the answer: a Newton
-                # update at it (its own factorisation) lands within tol_p, where a chord
-                # update with the previous step's factorisation (another load) takes three
-                # more updates and a factorisation more
-                if found is None and self._factor is None and s.jacobian.size:
-                    self._factor = factorize(g, s.jacobian)
-                factor = None if found is not None else self._factor
-                sol = solve_coupled(prob, N_ref, trials, s.pressure, predicted, factor)
+                sol = solve_coupled(prob, N_ref, trials, s.pressure, predicted)
             else:
                 sol = solve_reference(prob, N_ref, trials, s.pressure)
         else:
@@ -385,8 +370,6 @@ class Solver:
         R = P.cup_radius
         V_before = volume(g, R, s.wear_depth)
         V = volume(g, R, u_w)
-        self._factor = sol.factor
-        jacobian = np.zeros(0) if sol.factor is None else sol.factor.values
         self._state = SolverState(
             steps=s.steps + 1,
             eccentricity=sol.n.copy(),
@@ -396,7 +379,6 @@ class Solver:
             # the film content: rho h (1 - r) with the mass-conserving condition
             rho_h=jfo_sphere.content(st, cavity) if P.cavitation == 'jfo' else st.coeffs.u_t,
             wear_depth=u_w,
-            jacobian=jacobian,
             last_load=np.zeros(0) if N_ref is None else N_ref.copy(),
             last_omega=w.copy(),
             time_scheme=P.time_scheme,

@@ -32,11 +32,6 @@ class SolverState:
     """(nt, np) rho h of the last step, kg/m^2 (squeeze term)."""
     wear_depth: Array
     """(nt, np) accumulated linear wear u_w, m."""
-    jacobian: Array
-    """(nnz,) the last factorised Reynolds Jacobian of the coupled algorithm, its values on
-    the grid's 5-point pattern (``Grid.rows``, ``Grid.cols``); empty when there is none.
-    The next step's first update reuses its factorisation, so a restored state resumes
-    bit-identically."""
     last_load: Array = field(default_factory=lambda: np.zeros(0))
     """(3,) the last sample's load, N, cup frame; empty before the first step and after a
     forward step. Substeps (``Parameters.substeps``) interpolate from it."""
@@ -108,7 +103,6 @@ class SolverState:
             'pressure_rate': self.pressure_rate.copy(),
             'rho_h': self.rho_h.copy(),
             'wear_depth': self.wear_depth.copy(),
-            'jacobian': self.jacobian.copy(),
             'last_load': self.last_load.copy(),
             'last_omega': self.last_omega.copy(),
             'substeps_used': np.array(self.substeps_used),
@@ -131,10 +125,11 @@ class SolverState:
     def from_arrays(cls, arrays: Mapping[str, ArrayLike]) -> SolverState:
         """Inverse of :meth:`to_arrays`.
 
-        ``pressure_rate``, ``jacobian``, ``last_load`` and ``last_omega`` may be missing (a
-        checkpoint of an earlier version): the first two only speed up the next step (zero
-        rate, no factorisation to reuse); without the last two, substeps of the next step
-        hold its own load and omega. A state without ``time_scheme`` is backward Euler's,
+        ``pressure_rate``, ``last_load`` and ``last_omega`` may be missing (a checkpoint of
+        an earlier version): the first only speeds up the next step (zero rate); without the
+        last two, substeps of the next step hold its own load and omega. The ``jacobian`` of
+        earlier versions' checkpoints (the last factorised Jacobian, whose factorisation the
+        next step reused) is ignored. A state without ``time_scheme`` is backward Euler's,
         one without ``cavitation`` the paper's condition's;
         one without the BDF2 history starts it with a backward-Euler step; one without the
         cycle predictor's memory starts it empty.
@@ -152,7 +147,6 @@ class SolverState:
                 ),
                 rho_h=np.array(arrays['rho_h'], dtype=float),
                 wear_depth=np.array(arrays['wear_depth'], dtype=float),
-                jacobian=np.array(arrays.get('jacobian', ()), dtype=float).ravel(),
                 last_load=_inputs(arrays, 'last_load'),
                 last_omega=_inputs(arrays, 'last_omega'),
                 substeps_used=int(np.asarray(arrays.get('substeps_used', 0))),

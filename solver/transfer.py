@@ -73,10 +73,10 @@ def transfer(state: SolverState, source: Grid, target: Grid) -> SolverState:
     -------
     SolverState
         The fields of :data:`FIELDS` interpolated onto ``target`` (empty ones stay empty),
-        the Jacobian dropped, the cycle predictor's memory emptied, everything else as it
-        was. On its own grid the fields and the memory are kept unchanged.
+        the cycle predictor's memory emptied, everything else as it was. On its own grid
+        the fields and the memory are kept unchanged.
     """
-    out: dict[str, Any] = {'jacobian': np.zeros(0)}
+    out: dict[str, Any] = {}
     same = np.array_equal(source.theta, target.theta) and np.array_equal(source.phi, target.phi)
     for name in FIELDS:
         F = getattr(state, name)

@@ -186,7 +186,7 @@ def trajectory(n: int, cycles: int, lcp: bool, tol_N: float = 1e-5) -> Trajector
         sol = solve_coupled(prob, N_ref, *args, **kw)  # type: ignore[arg-type]
         c = complementarity(prob, sol.p, sol.n, N_ref)
         updates += c.updates
-        return Solution(c.p, c.n, c.state, sol.history, sol.factor)
+        return Solution(c.p, c.n, c.state, sol.history)
 
     P = Parameters(n_theta=n, n_phi=n, tol_N=tol_N, start='separated')
     results = play(P, cycles * SAMPLES_PER_CYCLE, solve=complementary_step if lcp else None)

@@ -265,7 +265,7 @@ def joint_loop(
     for _ in range(min(JOINT_ITERATIONS, P.max_pressure_iterations)):
         hist.load.append(float(np.linalg.norm(F)) / scale)
         if change <= P.tol_p and settled and hist.load[-1] <= P.tol_N:
-            return Solution(p, n, st, hist, factor)
+            return Solution(p, n, st, hist)
         x = p[1:-1, 1:-1].ravel()
         R = prob.residual(p, st)
         G = extended_residual(R, prob.jacobian(p, st), q) if method.keep_negative else R

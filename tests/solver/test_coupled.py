@@ -30,8 +30,9 @@ def test_joint_loop_needs_no_fallback_over_a_gait_cycle(monkeypatch) -> None:
     monkeypatch.setattr(coupled, 'solve_nested', no_fallback)
     _, results = _run(70)
     assert all(r.converged for r in results)
-    # one update reuses the previous step's factorisation, chord steps reuse more
-    assert all(r.factorizations < r.linear_solves for r in results[1:])
+    # chord steps near convergence reuse the last factorisation
+    assert all(r.factorizations <= r.linear_solves for r in results)
+    assert sum(r.factorizations for r in results) < sum(r.linear_solves for r in results)
 
 
 def test_answer_is_the_fixed_point_of_the_papers_pressure_newton() -> None:

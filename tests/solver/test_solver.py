@@ -62,18 +62,16 @@ def test_state_round_trip_is_bit_identical(tmp_path, substeps: int) -> None:
 
 
 def test_checkpoint_of_an_earlier_version_still_resumes() -> None:
-    # no pressure_rate and no jacobian: the next step starts cold and converges to the same
+    # an earlier version's checkpoint, with no pressure_rate and with the factorised
+    # Jacobian it kept then (ignored): the next step starts cold and converges to the same
     # answer within the tolerances
     P = Parameters(n_theta=15, n_phi=15, tol_N=1e-4)
     N, W, dt = cup_frame_inputs(P)
     straight = Solver(P)
     for k in range(5):
         straight.step(load=N[k], omega=W[k], dt=dt)
-    old = {
-        k: v
-        for k, v in straight.state.to_arrays().items()
-        if k not in ('pressure_rate', 'jacobian')
-    }
+    old = {k: v for k, v in straight.state.to_arrays().items() if k != 'pressure_rate'}
+    old['jacobian'] = np.ones(straight.grid.rows.size)
     expected = straight.step(load=N[5], omega=W[5], dt=dt)
     resumed = Solver(P)
     resumed.restore(SolverState.from_arrays(old))
@@ -81,21 +79,6 @@ def test_checkpoint_of_an_earlier_version_still_resumes() -> None:
     assert np.linalg.norm(got.eccentricity - expected.eccentricity) <= 1e-4 * np.linalg.norm(
         expected.eccentricity
     )
-
-
-def test_restore_rejects_a_jacobian_of_another_grid() -> None:
-    s = Solver(Parameters(n_theta=9, n_phi=9))
-    other = Solver(Parameters(n_theta=11, n_phi=11))
-    N, W, dt = cup_frame_inputs(other.parameters)
-    for k in range(3):
-        other.step(load=N[k], omega=W[k], dt=dt)
-    state = other.state
-    assert state.jacobian.size == other.grid.rows.size
-    bad = SolverState.from_arrays({**s.state.to_arrays(), 'jacobian': state.jacobian})
-    with pytest.raises(
-        ParameterError, match=r'state.jacobian has 369 values, the grid pattern 217'
-    ):
-        s.restore(bad)
 
 
 def test_failed_step_leaves_the_state_exactly_as_before() -> None:

@@ -34,18 +34,17 @@ def test_the_interpolation_is_second_order_onto_a_graded_grid() -> None:
     assert np.all((orders > 1.8) & (orders < 2.3)), orders
 
 
-def test_on_its_own_grid_a_state_is_unchanged_but_its_factorisation() -> None:
+def test_on_its_own_grid_a_state_is_unchanged() -> None:
     P = Parameters(n_theta=13, n_phi=13, substeps=2, time_scheme='bdf2')
     s = Solver(P)
     N, W, dt = cup_frame_inputs(P)
     for k in range(3):
         s.step(load=N[k], omega=W[k], dt=dt)
     state = s.state
-    assert state.has_history and state.jacobian.size
+    assert state.has_history
     same = transfer(state, s.grid, s.grid)
     for name in FIELDS:
         assert np.array_equal(getattr(same, name), getattr(state, name)), name
-    assert same.jacobian.size == 0
     assert np.array_equal(same.eccentricity, state.eccentricity)
     assert same.last_dt == state.last_dt and same.time_scheme == 'bdf2'
 
@@ -92,8 +91,10 @@ def test_a_start_from_a_coarser_periodic_state_settles_on_the_same_wear_in_fewer
     assert sequenced.cycle_wear == pytest.approx(from_rest.cycle_wear, rel=1e-3)
     # it gets there sooner (both then play the cycles the stop test needs to see no trend)
 
-    def within(found: PeriodicState) -> int:
-        final = found.cycle_wear
-        return next(k for k, w in enumerate(found.wear) if abs(w / final - 1) <= 1e-3)
+    def error(found: PeriodicState) -> np.ndarray:
+        return np.abs(np.asarray(found.wear[:3]) / found.cycle_wear - 1)
 
-    assert within(sequenced) < within(from_rest)
+    assert np.all(error(sequenced) < error(from_rest))
+    assert next(k for k, e in enumerate(error(sequenced)) if e <= 1e-2) < next(
+        k for k, e in enumerate(error(from_rest)) if e <= 1e-2
+    )

@@ -33,9 +33,12 @@ def test_the_answer_of_38_is_a_root_of_the_extended_residual() -> None:
         scale = abs(J) @ np.maximum(np.abs(q), 1.0)  # |J| |q| per row
         G = extended_residual(R, J, q)
         assert np.sum(q < 0) > 50  # a cavitated zone, where q carries what p does not
-        # max(q, 0) is the answer to the loop's tolerance, and G vanishes there ...
-        assert np.max(np.abs(np.maximum(q, 0.0) - x)) < 5e-3 * np.max(x)
-        assert np.max(np.abs(G) / scale) < 1e-2
+        # max(q, 0) is the answer to the loop's tolerance where there is film (in contact
+        # the fluid pressure is weakly determined: p_t is fixed by the gap, and the loop
+        # stops on p_t), and G vanishes there ...
+        film = st.film[1:-1, 1:-1].ravel()
+        assert np.max(np.abs(np.maximum(q, 0.0) - x)[film]) < 1e-3 * np.max(x)
+        assert np.max((np.abs(G) / scale)[film]) < 1e-2
         # ... while the Reynolds residual itself does not, next to the cavitation
         assert np.max(np.abs(R[x > 0]) / scale[x > 0]) > 0.1
 
