@@ -2,6 +2,7 @@
 
     python -m bench.load [--rate 1000] [--seconds 60] [--grid 21] [--max-backlog 100000]
                          [--solver process|thread] [--out build/load]
+                         [--start-state FILE]
 
 A source process sends subject01 samples at ``--rate`` Hz for ``--seconds`` s into a node
 on a ``--grid`` grid (loopback only, DDS discovery on this host), with its recorder in a
@@ -17,7 +18,9 @@ bounded in count and time and stops by itself.
 from __future__ import annotations
 
 import argparse
+import shutil
 import sys
+import tempfile
 import time
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -108,11 +111,14 @@ def run(
     out: Path,
     timeout: float = 3600.0,
     solver_process: bool = True,
+    start_state: Path | None = None,
 ) -> LoadReport:
     """Stream ``rate * seconds`` samples into a fresh node and recorder; see the module.
 
     Three processes, as ``hip-mehl bridge | hip-mehl node --record`` runs: the source, the
-    node (this one) and the recorder; four with ``solver_process``, the node's solver."""
+    node (this one) and the recorder; four with ``solver_process``, the node's solver. With
+    ``start_state`` (a state of ``hip-mehl periodic --save-state``) the node starts from it,
+    as ``hip-mehl node --start-state`` does (a copy, as its checkpoint)."""
     isolate_dds()
     import multiprocessing as mp
 
@@ -125,17 +131,18 @@ def run(
 
     count = round(rate * seconds)
     ctx = mp.get_context('spawn')
-    with ros_session() as (context, nodes):
-        node = MehlNode(
-            context=context,
-            parameter_overrides=[
-                Parameter('n_theta', value=grid),
-                Parameter('n_phi', value=grid),
-                Parameter('max_backlog', value=max_backlog),
-                Parameter('first_dt', value=1.0 / rate),
-                Parameter('solver_process', value=solver_process),
-            ],
-        )
+    overrides = [
+        Parameter('n_theta', value=grid),
+        Parameter('n_phi', value=grid),
+        Parameter('max_backlog', value=max_backlog),
+        Parameter('first_dt', value=1.0 / rate),
+        Parameter('solver_process', value=solver_process),
+    ]
+    with tempfile.TemporaryDirectory() as scratch, ros_session() as (context, nodes):
+        if start_state is not None:
+            copy = shutil.copy(start_state, scratch)
+            overrides.append(Parameter('checkpoint', value=str(copy)))
+        node = MehlNode(context=context, parameter_overrides=overrides)
         nodes.append(node)
         executor = live_executor(context)
         executor.add_node(node)
@@ -234,9 +241,23 @@ def main(argv: list[str] | None = None) -> int:
         help="the node's solver in a process of its own (as hip-mehl node) or in a thread",
     )
     p.add_argument('--out', type=Path, default=Path('build/load'))
+    p.add_argument(
+        '--start-state',
+        type=Path,
+        default=None,
+        help='start the node from a state saved by hip-mehl periodic --save-state',
+    )
     a = p.parse_args(argv)
     out = a.out / time.strftime('%Y%m%d-%H%M%S')
-    r = run(a.rate, a.seconds, a.grid, a.max_backlog, out, solver_process=a.solver == 'process')
+    r = run(
+        a.rate,
+        a.seconds,
+        a.grid,
+        a.max_backlog,
+        out,
+        solver_process=a.solver == 'process',
+        start_state=a.start_state,
+    )
     print(
         f'{r.published} samples at {a.rate:g} Hz for {a.seconds:g} s into a {a.grid}x{a.grid} node'
         f' (solver in a {a.solver})'
