@@ -4,7 +4,7 @@ The Reynolds Jacobian keeps one 5-point pattern for the life of a grid, and in t
 fill-reducing order of :mod:`solver.grid` it factorises stably without pivoting: on 407
 Jacobians of three gait cycles from rest (41 x 41 graded 2, contact rows 1e-4..1e-8 the size
 of film rows) the unpivoted factors solve to within 3e-15 (relative) of SuperLU's partially
-pivoted ones, whose row swaps are between entries of equal size. So the fill is that of the
+pivoted ones (which do swap rows in some of them). So the fill is that of the
 structure alone, and it is found once (:func:`symbolic`: the elimination tree and the row
 patterns of ``L``, as for a Cholesky factor of the symmetric pattern); each Jacobian is then
 factorised in place on that pattern (:func:`factorize`, row by row, the ``ikj`` order) with
