@@ -59,7 +59,13 @@ def jacobian_data(grid: Grid, R: float, dt: float, state: LocalState, p: Array) 
 
     Returned in the pattern's order: centre, theta-, theta+, phi-, phi+ blocks.
     """
-    J = jacobian_stencil(grid, R, dt, state, p)
+    return pattern_values(jacobian_stencil(grid, R, dt, state, p))
+
+
+def pattern_values(J: Array) -> Array:
+    """A 5-point stencil (5, nt-2, np-2), laid out as :func:`jacobian_stencil`'s (centre,
+    theta-, theta+, phi-, phi+), as values on the grid's pattern (couplings to rim nodes
+    dropped)."""
     return np.concatenate(
         [
             J[0].ravel(),
@@ -73,25 +79,14 @@ def jacobian_data(grid: Grid, R: float, dt: float, state: LocalState, p: Array) 
 
 def jacobian(grid: Grid, R: float, dt: float, state: LocalState, p: Array) -> sp.csc_matrix:
     """Analytic Jacobian ``dR/dp`` (n_unknowns x n_unknowns), CSC."""
-    n = grid.n_unknowns
-    data = jacobian_data(grid, R, dt, state, p)[grid.csc_order]
-    return sp.csc_matrix((data, grid.csc_indices, grid.csc_indptr), shape=(n, n))
+    return stencil_matrix(grid, jacobian_stencil(grid, R, dt, state, p))
 
 
 def stencil_matrix(grid: Grid, J: Array) -> sp.csc_matrix:
-    """A 5-point stencil (5, nt-2, np-2), laid out as :func:`jacobian_stencil`'s (centre,
-    theta-, theta+, phi-, phi+; couplings to rim nodes ignored), as a CSC matrix on the
+    """A 5-point stencil (5, nt-2, np-2) (:func:`pattern_values`) as a CSC matrix on the
     interior unknowns."""
     n = grid.n_unknowns
-    data = np.concatenate(
-        [
-            J[0].ravel(),
-            J[1, 1:, :].ravel(),
-            J[2, :-1, :].ravel(),
-            J[3, :, 1:].ravel(),
-            J[4, :, :-1].ravel(),
-        ]
-    )[grid.csc_order]
+    data = pattern_values(J)[grid.csc_order]
     return sp.csc_matrix((data, grid.csc_indices, grid.csc_indptr), shape=(n, n))
 
 

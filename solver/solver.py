@@ -27,10 +27,10 @@ from solver.wear import wear_rate
 Array = NDArray[np.float64]
 
 RETRY_FACTORS = (2, 4)
+"""A sample that does not converge is solved again in 2 and then 4 times its substeps."""
 JFO_TOL = 1e-9
 """Tolerance of the mass-conserving step's scaled rows and complementarity
 (``cavitation='jfo'``; its load to ``tol_N``)."""
-"""A sample that does not converge is solved again in 2 and then 4 times its substeps."""
 
 BDF2_MAX_RATIO = 2.4
 """Largest ratio of a step to the one before that the variable-step BDF2 takes (it is
@@ -269,6 +269,25 @@ class Solver:
             substep_error=e,
         )
 
+    def _start(
+        self, s: SolverState, N_ref: Array, w: Array, dt: float
+    ) -> tuple[Array, tuple[Array, ...], Any, Any]:
+        """The start of a step of ``dt`` s from ``s`` to the load ``N_ref`` (N) with the
+        angular velocity ``w``: the pressure (Pa) and the trial eccentricities, extrapolated
+        from the last step's rates, or first from the gait's last cycle where the cycle
+        predictor's memory matches; with that memory and the step's key (None without the
+        cycle predictor)."""
+        P, g = self.parameters, self.grid
+        predicted = np.clip(s.pressure + s.pressure_rate * dt, 0.0, P.pressure_cap)
+        trials = _rate_trials(s, dt)
+        memory, k = None, None
+        if P.predictor == 'cycle':
+            memory, k, found = predictor.lookup(s, g.shape, N_ref, w, dt)
+            if found is not None:
+                predicted = np.clip(found[0], 0.0, P.pressure_cap)
+                trials = (found[1], *trials)
+        return predicted, trials, memory, k
+
     def _jfo(
         self,
         prob: StepProblem,
@@ -285,12 +304,7 @@ class Solver:
         r0 = s.cavity if s.cavity.shape == g.shape else np.zeros(g.shape)
         memory, k = None, None
         if N_ref is not None:
-            predicted = np.clip(s.pressure + s.pressure_rate * dt, 0.0, P.pressure_cap)
-            n0 = s.eccentricity + s.eccentricity_rate * dt
-            if P.predictor == 'cycle':
-                memory, k, found = predictor.lookup(s, g.shape, N_ref, w, dt)
-                if found is not None:
-                    predicted, n0 = np.clip(found[0], 0.0, P.pressure_cap), found[1]
+            predicted, trials, memory, k = self._start(s, N_ref, w, dt)
             p, r, n, st, fb = jfo_sphere.solve_step(
                 P,
                 g,
@@ -302,7 +316,7 @@ class Solver:
                 N_ref,
                 predicted,
                 r0,
-                n0,
+                trials[0],
                 tol=JFO_TOL,
             )
         else:
@@ -343,21 +357,11 @@ class Solver:
         if P.cavitation == 'jfo':
             sol, cavity, memory, k = self._jfo(prob, s, w, dt, N_ref, n_target)
         elif N_ref is not None:
-            # trial eccentricity n^(0) of eq. (43): extrapolated from the last step's rate.
-            # Starting at n^(0) = n^(k-1) would sit on the cusp that the Cross law puts into
-            # F(n) where the sliding speed vanishes (omega = 0, e_dot = 0).
-            trials: tuple[Array, ...] = (s.eccentricity + s.eccentricity_rate * dt, s.eccentricity)
             if P.algorithm == 'coupled':
-                predicted = np.clip(s.pressure + s.pressure_rate * dt, 0.0, P.pressure_cap)
-                found = None
-                if P.predictor == 'cycle':
-                    memory, k, found = predictor.lookup(s, g.shape, N_ref, w, dt)
-                    if found is not None:
-                        predicted = np.clip(found[0], 0.0, P.pressure_cap)
-                        trials = (found[1], *trials)
+                predicted, trials, memory, k = self._start(s, N_ref, w, dt)
                 sol = solve_coupled(prob, N_ref, trials, s.pressure, predicted)
             else:
-                sol = solve_reference(prob, N_ref, trials, s.pressure)
+                sol = solve_reference(prob, N_ref, _rate_trials(s, dt), s.pressure)
         else:
             assert n_target is not None
             sol = solve_pressure(prob, n_target, s.pressure, History())
@@ -414,6 +418,14 @@ class Solver:
             pressure_residuals=tuple(h.pressure),
             load_residuals=tuple(h.load),
         )
+
+
+def _rate_trials(s: SolverState, dt: float) -> tuple[Array, ...]:
+    """Trial eccentricities n^(0) of eq. (43) for a step of ``dt`` s from ``s``: extrapolated
+    from the last step's rate, then the last n. Starting at n^(0) = n^(k-1) would sit on the
+    cusp that the Cross law puts into F(n) where the sliding speed vanishes (omega = 0,
+    e_dot = 0)."""
+    return (s.eccentricity + s.eccentricity_rate * dt, s.eccentricity)
 
 
 def bdf2_levels(

@@ -93,10 +93,11 @@ def symbolic(rows: Index, cols: Index, m: int) -> Pattern:
     np.add.at(a_ptr, rows + 1, 1)
     a_ptr = np.cumsum(a_ptr)
     a_idx = cols[order]
-    counts = _row_counts(a_ptr, a_idx, m)
+    parent = _etree(a_ptr, a_idx, m)
+    counts = _row_counts(a_ptr, a_idx, parent)
     l_ptr = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
     l_idx = np.empty(l_ptr[-1], dtype=np.int64)
-    _row_patterns(a_ptr, a_idx, m, l_ptr, l_idx)
+    _row_patterns(a_ptr, a_idx, parent, l_ptr, l_idx)
     # U = L^T structurally: the upper part of row i is the rows of L's column i
     upper_rows = np.repeat(np.arange(m, dtype=np.int64), counts)
     low = np.stack([np.repeat(np.arange(m), counts), l_idx])
@@ -145,9 +146,9 @@ def _etree(a_ptr: Index, a_idx: Index, m: int) -> Index:  # pragma: no cover - c
 
 
 @numba.njit(cache=True)
-def _row_counts(a_ptr: Index, a_idx: Index, m: int) -> Index:  # pragma: no cover - compiled
-    """Entries of each row of ``L`` below the diagonal."""
-    parent = _etree(a_ptr, a_idx, m)
+def _row_counts(a_ptr: Index, a_idx: Index, parent: Index) -> Index:  # pragma: no cover
+    """Entries of each row of ``L`` below the diagonal, from the elimination tree."""
+    m = parent.size
     mark = np.full(m, -1, dtype=np.int64)
     counts = np.zeros(m, dtype=np.int64)
     for k in range(m):
@@ -163,10 +164,11 @@ def _row_counts(a_ptr: Index, a_idx: Index, m: int) -> Index:  # pragma: no cove
 
 @numba.njit(cache=True)
 def _row_patterns(
-    a_ptr: Index, a_idx: Index, m: int, l_ptr: Index, l_idx: Index
+    a_ptr: Index, a_idx: Index, parent: Index, l_ptr: Index, l_idx: Index
 ) -> None:  # pragma: no cover - compiled
-    """Fill ``l_idx`` with the sorted column indices of each row of ``L``."""
-    parent = _etree(a_ptr, a_idx, m)
+    """Fill ``l_idx`` with the sorted column indices of each row of ``L``, from the
+    elimination tree."""
+    m = parent.size
     mark = np.full(m, -1, dtype=np.int64)
     for k in range(m):
         mark[k] = k
