@@ -22,9 +22,11 @@ cycle).
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
@@ -70,6 +72,11 @@ class Memory(NamedTuple):
         )
 
 
+def _arrays(m: Memory) -> tuple[NDArray[Any], ...]:
+    """The four arrays of ``m``."""
+    return (m.t, m.inputs, m.pressure, m.eccentricity)
+
+
 def empty(shape: tuple[int, int]) -> Memory:
     """A memory with no entries for a grid of ``shape``."""
     return Memory(
@@ -88,15 +95,26 @@ def distance(inputs: Array, k: Array) -> Array:
     of the angular velocities (over |w|, at least :data:`OMEGA_SCALE`)."""
     sN = max(float(np.linalg.norm(k[0:3])), LOAD_SCALE_N)
     sw = max(float(np.linalg.norm(k[3:6])), OMEGA_SCALE)
-    d = inputs - k
-    parts = [
-        np.linalg.norm(d[:, 0:3], axis=1) / sN,
-        np.linalg.norm(d[:, 3:6], axis=1) / sw,
-        np.linalg.norm(d[:, 6:9], axis=1) / sN,
-        np.linalg.norm(d[:, 9:12], axis=1) / sw,
-    ]
-    out: Array = np.max(np.stack(parts), axis=0)
+    out = np.empty(inputs.shape[0])
+    _distances(np.ascontiguousarray(inputs, dtype=float), k, sN, sw, out)
     return out
+
+
+@numba.njit(cache=True)
+def _distances(
+    inputs: Array, k: Array, sN: float, sw: float, out: Array
+) -> None:  # pragma: no cover
+    """:func:`distance` into ``out``: each 3-vector's norm summed in the order of
+    ``np.linalg.norm`` (the same bits)."""
+    for i in range(inputs.shape[0]):
+        big = 0.0
+        for g in range(4):
+            s2 = 0.0
+            for c in range(3):
+                d = inputs[i, 3 * g + c] - k[3 * g + c]
+                s2 += d * d
+            big = max(big, math.sqrt(s2) / (sN if g % 2 == 0 else sw))
+        out[i] = big
 
 
 def match(memory: Memory, clock: float, k: Array) -> int | None:
@@ -119,18 +137,80 @@ def start(memory: Memory, i: int, p_last: Array, n_last: Array) -> tuple[Array, 
     return p, n
 
 
-def remember(memory: Memory, t: float, k: Array, p: Array, n: Array) -> Memory:
+def remember(
+    memory: Memory, t: float, k: Array, p: Array, n: Array, ring: Ring | None = None
+) -> Memory:
     """``memory`` with the step at ``t`` s (inputs ``k``, its converged p and n) added and
-    the entries older than :data:`MEMORY_S` dropped."""
+    the entries older than :data:`MEMORY_S` dropped; with ``ring``, in its buffers
+    (:meth:`Ring.extend`)."""
     entry = Memory(np.array([t]), k[None], p[None].astype(np.float32), n[None])
-    keep = memory.t > t - MEMORY_S
+    return _kept(memory, t - MEMORY_S, entry, ring)
+
+
+def _kept(memory: Memory, cut: float, later: Memory, ring: Ring | None) -> Memory:
+    """The entries of ``memory`` newer than ``cut`` s followed by ``later``'s."""
+    keep = memory.t > cut
     first = int(np.argmax(keep)) if keep.any() else keep.size
-    if keep[first:].all():  # the newest entries (oldest first): views, one copy in then()
-        m = memory
-        return Memory(
-            m.t[first:], m.inputs[first:], m.pressure[first:], m.eccentricity[first:]
-        ).then(entry)
-    return memory.taken(keep).then(entry)
+    if not keep[first:].all():
+        return memory.taken(keep).then(later)
+    if ring is not None:  # the newest entries (oldest first)
+        return ring.extend(memory, first, later)
+    m = memory
+    return Memory(m.t[first:], m.inputs[first:], m.pressure[first:], m.eccentricity[first:]).then(
+        later
+    )
+
+
+class Ring:
+    """Buffers that a memory grows in at its end: set up once, appended to every step.
+
+    :func:`remember` without a ring copies the whole memory (a few hundred pressure fields)
+    at every step. With one, the memory that the ring returned last gets the new entries
+    written after its end, and the memory returned is a view of the buffers; the memories
+    handed out before stay as they were (their views end earlier). Any other memory (a
+    state restored, a retry from the state before a step) is copied into fresh buffers of
+    twice its length, which then serve the steps after it.
+    """
+
+    def __init__(self) -> None:
+        self._buffers: Memory | None = None
+        self._last: Memory | None = None
+        self._start = 0
+        self._used = 0
+
+    def extend(self, memory: Memory, first: int, later: Memory) -> Memory:
+        """The entries of ``memory`` from ``first`` on followed by ``later``'s, in the
+        ring's buffers."""
+        b = later.t.size
+        last, buffers = self._last, self._buffers
+        if (
+            last is None
+            or buffers is None
+            or any(x is not y for x, y in zip(memory, last, strict=True))
+            or self._used + b > buffers.t.size
+        ):
+            size = memory.t.size - first + b
+            capacity = max(2 * size, 16)
+            buffers = Memory(
+                np.empty(capacity),
+                np.empty((capacity, *memory.inputs.shape[1:])),
+                np.empty((capacity, *memory.pressure.shape[1:]), np.float32),
+                np.empty((capacity, *memory.eccentricity.shape[1:])),
+            )
+            for buf, x in zip(_arrays(buffers), _arrays(memory), strict=True):
+                buf[: x.shape[0] - first] = x[first:]
+            self._buffers, self._start, self._used = buffers, 0, memory.t.size - first
+        else:
+            self._start += first
+        u = self._used
+        for buf, x in zip(_arrays(buffers), _arrays(later), strict=True):
+            buf[u : u + b] = x
+        self._used = u + b
+        a, u = self._start, self._used
+        self._last = Memory(
+            buffers.t[a:u], buffers.inputs[a:u], buffers.pressure[a:u], buffers.eccentricity[a:u]
+        )
+        return self._last
 
 
 def carried(s: SolverState) -> Memory:
@@ -164,10 +244,12 @@ def lookup(
     return memory, k, None if i is None else start(memory, i, s.pressure, s.eccentricity)
 
 
-def remembered(s: SolverState, memory: Memory, k: Array, p: Array, n: Array) -> SolverState:
+def remembered(
+    s: SolverState, memory: Memory, k: Array, p: Array, n: Array, ring: Ring | None = None
+) -> SolverState:
     """The state ``s`` just stepped to (its clock the step's end), with that step (inputs
-    ``k``, converged p and n) added to ``memory``."""
-    return with_memory(s, remember(memory, s.clock, k, p, n))
+    ``k``, converged p and n) added to ``memory`` (in ``ring``'s buffers, if given)."""
+    return with_memory(s, remember(memory, s.clock, k, p, n, ring))
 
 
 def last_time(s: SolverState) -> float:
@@ -182,13 +264,16 @@ def since(s: SolverState, t: float) -> SolverState:
     return with_memory(s, carried(s).taken(s.memory_t > t))
 
 
-def merged(old: SolverState, new: SolverState) -> SolverState:
+def merged(old: SolverState, new: SolverState, ring: Ring | None = None) -> SolverState:
     """``new`` (its memory cut by :func:`since` at the newest entry of ``old``) with the
     memory of ``old`` before its entries, kept as :func:`remember` keeps it: the same
-    arrays as the solver's own."""
+    arrays as the solver's own (in ``ring``'s buffers, if given)."""
     if new.memory_t.size == 0:
         return with_memory(new, carried(old))
+    cut = float(new.memory_t[-1]) - MEMORY_S
     m = carried(new)
-    if old.memory_pressure.shape[1:] == new.memory_pressure.shape[1:]:
-        m = carried(old).then(m)
-    return with_memory(new, m.taken(m.t > float(new.memory_t[-1]) - MEMORY_S))
+    if not np.all(m.t > cut):
+        m = m.taken(m.t > cut)
+    if old.memory_pressure.shape[1:] != new.memory_pressure.shape[1:]:
+        return with_memory(new, m)
+    return with_memory(new, _kept(carried(old), cut, m, ring))

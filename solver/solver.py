@@ -50,6 +50,8 @@ class Solver:
         self.parameters = parameters or Parameters()
         self.grid: Grid = grid_for(self.parameters)
         self._state = self.initial_state()
+        self._ring = predictor.Ring()
+        """The buffers the cycle predictor's memory grows in."""
         self._compile()
 
     def _compile(self) -> None:
@@ -391,7 +393,7 @@ class Solver:
             cavity=cavity,
         )
         if memory is not None and k is not None:
-            self._state = predictor.remembered(self._state, memory, k, sol.p, sol.n)
+            self._state = predictor.remembered(self._state, memory, k, sol.p, sol.n, self._ring)
         if P.time_scheme == 'bdf2':
             self._state = replace(
                 self._state,

@@ -113,6 +113,8 @@ class SolverProcess:
         self.restarts = 0
         """Children started again after one died during a step."""
         self._closed = False
+        self._ring = predictor.Ring()
+        """The buffers the copy of the cycle predictor's memory grows in."""
         self._state: SolverState = self._start()
 
     def _start(self) -> SolverState:
@@ -186,7 +188,7 @@ class SolverProcess:
                 self._checked('restore', self._state)
             raise value
         result, new = value
-        self._state = predictor.merged(self._state, new)
+        self._state = predictor.merged(self._state, new, self._ring)
         return result  # type: ignore[no-any-return]
 
     def _checked(self, op: str, arg: Any) -> None:

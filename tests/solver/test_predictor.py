@@ -96,3 +96,24 @@ def test_a_state_with_its_memory_resumes_to_the_bit() -> None:
 def test_an_unknown_predictor_is_refused_by_name() -> None:
     with pytest.raises(ParameterError, match=r"predictor.*'cycles'.*rate.*cycle"):
         Parameters(predictor='cycles')
+
+
+def test_a_ring_keeps_what_copying_keeps_and_leaves_earlier_memories_alone() -> None:
+    ring = pr.Ring()
+    copied, ringed = pr.empty((3, 3)), pr.empty((3, 3))
+    k = pr.key(np.ones(3), np.ones(3), np.ones(3), np.ones(3))
+    handed: list[tuple[pr.Memory, pr.Memory]] = []
+    t = 0.0
+    for i in range(200):
+        if i % 37 == 36:  # a retry: the step goes again from the memory before the last
+            copied, ringed = handed[-2]
+        t += 0.03
+        p, n = np.full((3, 3), float(i)), np.array([0.0, float(i), 0.0])
+        copied = pr.remember(copied, t, k, p, n)
+        ringed = pr.remember(ringed, t, k, p, n, ring)
+        handed.append((copied, ringed))
+    for a, b in handed:  # every memory handed out is still what it was when handed out
+        for x, y in zip(pr._arrays(a), pr._arrays(b), strict=True):
+            assert np.array_equal(x, y) and x.dtype == y.dtype
+    assert np.all(np.diff(copied.t) > 0) and copied.t[0] > t - pr.MEMORY_S
+    assert copied.t.size > 0.9 * pr.MEMORY_S / 0.03

@@ -33,7 +33,8 @@ def test_fill_is_the_fill_of_elimination() -> None:
     A[perm[rows], perm[cols]] = rng.uniform(0.5, 1.5, rows.size) * np.where(rows == cols, 8, -1)
     pat = sparse_lu.symbolic(perm[rows], perm[cols], m)
     structure = np.zeros((m, m), dtype=bool)
-    structure[np.repeat(np.arange(m), np.diff(pat.indptr)), pat.indices] = True
+    counts = np.diff(pat.indptr).astype(np.int64)
+    structure[np.repeat(np.arange(m), counts), pat.indices.astype(np.int64)] = True
     assert np.array_equal(structure, _dense_fill(A))
     assert np.array_equal(pat.indices[pat.diag], np.arange(m))
 
