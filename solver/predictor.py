@@ -39,7 +39,7 @@ MEMORY_S = 2.0
 MIN_AGE_S = 0.5
 """The youngest entry a step may start from, s (the recent past is the rate predictor's)."""
 MATCH_TOL = 0.05
-"""The largest input distance of a match (:func:`distance`)."""
+"""The largest input distance of a match (:func:`_distance`)."""
 LOAD_SCALE_N = 50.0
 """Loads below this do not shrink the scale of the load distance, N."""
 OMEGA_SCALE = 0.2
@@ -89,44 +89,50 @@ def key(N: Array, w: Array, N_before: Array, w_before: Array) -> Array:
     return np.concatenate([N, w, N_before, w_before])
 
 
-def distance(inputs: Array, k: Array) -> Array:
-    """(m,) the distance of each memory entry's inputs from ``k``: the largest of the
-    relative distances of the loads (over |N| of ``k``, at least :data:`LOAD_SCALE_N`) and
-    of the angular velocities (over |w|, at least :data:`OMEGA_SCALE`)."""
+def _scales(k: Array) -> tuple[float, float]:
+    """The scales of the load and the speed distances from the inputs ``k``."""
     sN = max(float(np.linalg.norm(k[0:3])), LOAD_SCALE_N)
     sw = max(float(np.linalg.norm(k[3:6])), OMEGA_SCALE)
-    out = np.empty(inputs.shape[0])
-    _distances(np.ascontiguousarray(inputs, dtype=float), k, sN, sw, out)
-    return out
+    return sN, sw
 
 
 @numba.njit(cache=True)
-def _distances(
-    inputs: Array, k: Array, sN: float, sw: float, out: Array
-) -> None:  # pragma: no cover
-    """:func:`distance` into ``out``: each 3-vector's norm summed in the order of
-    ``np.linalg.norm`` (the same bits)."""
-    for i in range(inputs.shape[0]):
-        big = 0.0
-        for g in range(4):
-            s2 = 0.0
-            for c in range(3):
-                d = inputs[i, 3 * g + c] - k[3 * g + c]
-                s2 += d * d
-            big = max(big, math.sqrt(s2) / (sN if g % 2 == 0 else sw))
-        out[i] = big
+def _distance(inputs: Array, i: int, k: Array, sN: float, sw: float) -> float:  # pragma: no cover
+    """The distance of entry ``i``'s inputs from ``k``: the largest of the relative
+    distances of the loads (over ``sN``, |N| of ``k`` but at least :data:`LOAD_SCALE_N`) and
+    of the angular velocities (over ``sw``, |w| but at least :data:`OMEGA_SCALE`), each
+    norm summed in the order of ``np.linalg.norm``."""
+    big = 0.0
+    for g in range(4):
+        s2 = 0.0
+        for c in range(3):
+            d = inputs[i, 3 * g + c] - k[3 * g + c]
+            s2 += d * d
+        big = max(big, math.sqrt(s2) / (sN if g % 2 == 0 else sw))
+    return big
+
+
+@numba.njit(cache=True)
+def _nearest(
+    t: Array, inputs: Array, k: Array, sN: float, sw: float, latest: float
+) -> tuple[int, float]:  # pragma: no cover - compiled
+    """The first entry nearest to ``k`` among those from index 1 on at times up to
+    ``latest`` s, and its distance; (-1, inf) where there is none."""
+    best, best_d = -1, np.inf
+    for i in range(1, t.size):
+        if t[i] <= latest:
+            d = _distance(inputs, i, k, sN, sw)
+            if d < best_d:
+                best, best_d = i, d
+    return best, best_d
 
 
 def match(memory: Memory, clock: float, k: Array) -> int | None:
     """The index of the entry a step with inputs ``k`` at ``clock`` s starts from (one with
     an entry before it), or None."""
-    old = np.flatnonzero(memory.t <= clock - MIN_AGE_S)
-    old = old[old >= 1]
-    if old.size == 0:
-        return None
-    d = distance(memory.inputs[old], k)
-    j = int(np.argmin(d))
-    return int(old[j]) if d[j] <= MATCH_TOL else None
+    sN, sw = _scales(k)
+    i, d = _nearest(memory.t, np.ascontiguousarray(memory.inputs), k, sN, sw, clock - MIN_AGE_S)
+    return i if i >= 0 and d <= MATCH_TOL else None
 
 
 def start(memory: Memory, i: int, p_last: Array, n_last: Array) -> tuple[Array, Array]:
@@ -225,11 +231,19 @@ def of_state(s: SolverState, shape: tuple[int, int]) -> Memory:
     return carried(s)
 
 
+def fields(m: Memory) -> dict[str, Any]:
+    """The :class:`~solver.state.SolverState` fields that carry the memory ``m``."""
+    return {
+        'memory_t': m.t,
+        'memory_inputs': m.inputs,
+        'memory_pressure': m.pressure,
+        'memory_n': m.eccentricity,
+    }
+
+
 def with_memory(s: SolverState, m: Memory) -> SolverState:
     """``s`` carrying the memory ``m``."""
-    return replace(
-        s, memory_t=m.t, memory_inputs=m.inputs, memory_pressure=m.pressure, memory_n=m.eccentricity
-    )
+    return replace(s, **fields(m))
 
 
 def lookup(
@@ -242,14 +256,6 @@ def lookup(
     k = key(N, w, s.last_load if s.last_load.size else N, s.last_omega if s.last_omega.size else w)
     i = match(memory, s.clock + dt, k)
     return memory, k, None if i is None else start(memory, i, s.pressure, s.eccentricity)
-
-
-def remembered(
-    s: SolverState, memory: Memory, k: Array, p: Array, n: Array, ring: Ring | None = None
-) -> SolverState:
-    """The state ``s`` just stepped to (its clock the step's end), with that step (inputs
-    ``k``, converged p and n) added to ``memory`` (in ``ring``'s buffers, if given)."""
-    return with_memory(s, remember(memory, s.clock, k, p, n, ring))
 
 
 def last_time(s: SolverState) -> float:

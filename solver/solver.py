@@ -376,6 +376,17 @@ class Solver:
         R = P.cup_radius
         V_before = volume(g, R, s.wear_depth)
         V = volume(g, R, u_w)
+        later: dict[str, Any] = {}
+        if memory is not None and k is not None:
+            m = predictor.remember(memory, s.clock + dt, k, sol.p, sol.n, self._ring)
+            later.update(predictor.fields(m))
+        if P.time_scheme == 'bdf2':
+            later.update(
+                rho_h_before=s.rho_h,
+                eccentricity_before=s.eccentricity.copy(),
+                last_dt=dt,
+                wear_rate=rate,
+            )
         self._state = SolverState(
             steps=s.steps + 1,
             eccentricity=sol.n.copy(),
@@ -391,17 +402,8 @@ class Solver:
             clock=s.clock + dt,
             cavitation=P.cavitation,
             cavity=cavity,
+            **later,
         )
-        if memory is not None and k is not None:
-            self._state = predictor.remembered(self._state, memory, k, sol.p, sol.n, self._ring)
-        if P.time_scheme == 'bdf2':
-            self._state = replace(
-                self._state,
-                rho_h_before=s.rho_h,
-                eccentricity_before=s.eccentricity.copy(),
-                last_dt=dt,
-                wear_rate=rate,
-            )
         h = sol.history
         return StepResult(
             eccentricity=sol.n.copy(),
