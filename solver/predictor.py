@@ -30,6 +30,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from solver.newton import relative_change
 from solver.state import SolverState
 
 Array = NDArray[np.float64]
@@ -70,6 +71,36 @@ class Memory(NamedTuple):
             np.concatenate([self.pressure, later.pressure]),
             np.concatenate([self.eccentricity, later.eccentricity]),
         )
+
+
+class Start(NamedTuple):
+    """The start of a step of the inverse problem."""
+
+    pressure: Array
+    """(nt, np) the pressure the Newton iteration starts from, Pa."""
+    trials: tuple[Array, ...]
+    """Trial eccentricities, the first where the iteration starts."""
+    memory: Memory | None
+    """The memory the step was matched in (None without the cycle predictor)."""
+    key: Array | None
+    """(12,) the step's inputs (:func:`key`; None without the cycle predictor)."""
+    extrapolated: Array
+    """(nt, np) the pressure extrapolated from the last step's rate, Pa."""
+    matched: Array | None
+    """(nt, np) the pressure from the match, Pa; None where nothing matched."""
+
+
+def rate_nearer(start: Start, p: Array) -> bool:
+    """Whether the extrapolated pressure of ``start`` was nearer the step's answer ``p``
+    (Pa) than the matched one, in the relative change of
+    the Newton iteration. In a periodic state the match is the nearer by one to two
+    orders of magnitude; in the second cycle from rest, where the first cycle is no
+    pattern yet for the pressure (it is still for the eccentricity), the two are about
+    even, and starting from the nearer one of the last step saves about a fifth of the
+    updates there (subject01, 41 x 41, 2 steps per sample: 11.1 against 13.1 a sample;
+    the cycles after it unchanged)."""
+    assert start.matched is not None
+    return relative_change(start.extrapolated, p) < relative_change(start.matched, p)
 
 
 def _arrays(m: Memory) -> tuple[NDArray[Any], ...]:

@@ -271,24 +271,23 @@ class Solver:
             substep_error=e,
         )
 
-    def _start(
-        self, s: SolverState, N_ref: Array, w: Array, dt: float
-    ) -> tuple[Array, tuple[Array, ...], Any, Any]:
+    def _start(self, s: SolverState, N_ref: Array, w: Array, dt: float) -> predictor.Start:
         """The start of a step of ``dt`` s from ``s`` to the load ``N_ref`` (N) with the
         angular velocity ``w``: the pressure (Pa) and the trial eccentricities, extrapolated
-        from the last step's rates, or first from the gait's last cycle where the cycle
-        predictor's memory matches; with that memory and the step's key (None without the
-        cycle predictor)."""
+        from the last step's rates, or from the gait's last cycle where the cycle
+        predictor's memory matches (the eccentricity always, the pressure unless the
+        extrapolation was the nearer at the last match, :attr:`SolverState.rate_start`)."""
         P, g = self.parameters, self.grid
-        predicted = np.clip(s.pressure + s.pressure_rate * dt, 0.0, P.pressure_cap)
+        extrapolated = np.clip(s.pressure + s.pressure_rate * dt, 0.0, P.pressure_cap)
         trials = _rate_trials(s, dt)
-        memory, k = None, None
-        if P.predictor == 'cycle':
-            memory, k, found = predictor.lookup(s, g.shape, N_ref, w, dt)
-            if found is not None:
-                predicted = np.clip(found[0], 0.0, P.pressure_cap)
-                trials = (found[1], *trials)
-        return predicted, trials, memory, k
+        if P.predictor != 'cycle':
+            return predictor.Start(extrapolated, trials, None, None, extrapolated, None)
+        memory, k, found = predictor.lookup(s, g.shape, N_ref, w, dt)
+        if found is None:
+            return predictor.Start(extrapolated, trials, memory, k, extrapolated, None)
+        matched = np.clip(found[0], 0.0, P.pressure_cap)
+        pressure = extrapolated if s.rate_start else matched
+        return predictor.Start(pressure, (found[1], *trials), memory, k, extrapolated, matched)
 
     def _jfo(
         self,
@@ -298,15 +297,15 @@ class Solver:
         dt: float,
         N_ref: Array | None,
         n_target: Array | None,
-    ) -> tuple[Solution, Array, Any, Any]:
+    ) -> tuple[Solution, Array, predictor.Start | None]:
         """One mass-conserving step (``cavitation='jfo'``, :mod:`solver.cavitation.sphere`)
-        of the problem ``prob``: the solution, the cavity fraction, and the cycle
-        predictor's memory and key when it was looked up."""
+        of the problem ``prob``: the solution, the cavity fraction, and the step's start
+        (None for the forward problem)."""
         P, g = self.parameters, self.grid
         r0 = s.cavity if s.cavity.shape == g.shape else np.zeros(g.shape)
-        memory, k = None, None
+        start = None
         if N_ref is not None:
-            predicted, trials, memory, k = self._start(s, N_ref, w, dt)
+            start = self._start(s, N_ref, w, dt)
             p, r, n, st, fb = jfo_sphere.solve_step(
                 P,
                 g,
@@ -316,9 +315,9 @@ class Solver:
                 prob.dt,
                 prob.u_t_prev,
                 N_ref,
-                predicted,
+                start.pressure,
                 r0,
-                trials[0],
+                start.trials[0],
                 tol=JFO_TOL,
             )
         else:
@@ -334,7 +333,7 @@ class Solver:
             pressure_solves=len(fb.residual) - 1,
             factorizations=len(fb.residual) - 1,
         )
-        return Solution(p, n, st, hist), r, memory, k
+        return Solution(p, n, st, hist), r, start
 
     def _advance(
         self, w: Array, dt: float, N_ref: Array | None, n_target: Array | None
@@ -354,14 +353,14 @@ class Solver:
             prob = StepProblem(P, g, s.wear_depth, rho_h_old, n_old, w, dt / a0)
         else:
             prob = StepProblem(P, g, s.wear_depth, s.rho_h, s.eccentricity, w, dt)
-        memory, k = None, None
+        start = None
         cavity = np.zeros(0)
         if P.cavitation == 'jfo':
-            sol, cavity, memory, k = self._jfo(prob, s, w, dt, N_ref, n_target)
+            sol, cavity, start = self._jfo(prob, s, w, dt, N_ref, n_target)
         elif N_ref is not None:
             if P.algorithm == 'coupled':
-                predicted, trials, memory, k = self._start(s, N_ref, w, dt)
-                sol = solve_coupled(prob, N_ref, trials, s.pressure, predicted)
+                start = self._start(s, N_ref, w, dt)
+                sol = solve_coupled(prob, N_ref, start.trials, s.pressure, start.pressure)
             else:
                 sol = solve_reference(prob, N_ref, _rate_trials(s, dt), s.pressure)
         else:
@@ -376,10 +375,12 @@ class Solver:
         R = P.cup_radius
         V_before = volume(g, R, s.wear_depth)
         V = volume(g, R, u_w)
-        later: dict[str, Any] = {}
-        if memory is not None and k is not None:
-            m = predictor.remember(memory, s.clock + dt, k, sol.p, sol.n, self._ring)
+        later: dict[str, Any] = {'rate_start': s.rate_start}
+        if start is not None and start.memory is not None and start.key is not None:
+            m = predictor.remember(start.memory, s.clock + dt, start.key, sol.p, sol.n, self._ring)
             later.update(predictor.fields(m))
+            if start.matched is not None:
+                later['rate_start'] = predictor.rate_nearer(start, sol.p)
         if P.time_scheme == 'bdf2':
             later.update(
                 rho_h_before=s.rho_h,

@@ -69,6 +69,10 @@ class SolverState:
     """(m, nt, np) their converged fluid pressure, Pa, single precision."""
     memory_n: Array = field(default_factory=lambda: np.zeros((0, 3)))
     """(m, 3) their converged n."""
+    rate_start: bool = False
+    """The cycle predictor starts the next step's pressure from the rate extrapolation
+    instead of from its match: at the last step that had a match, the extrapolation was
+    the nearer of the two to the answer (:mod:`solver.predictor`)."""
     cavitation: str = 'reynolds'
     """The ``Parameters.cavitation`` the state was made with; a solver of the other
     condition refuses it. With ``'jfo'``, :attr:`rho_h` (and :attr:`rho_h_before`) hold the
@@ -117,6 +121,7 @@ class SolverState:
             'memory_inputs': self.memory_inputs.copy(),
             'memory_pressure': self.memory_pressure.copy(),
             'memory_n': self.memory_n.copy(),
+            'rate_start': np.array(self.rate_start),
             'cavitation': np.array(self.cavitation),
             'cavity': self.cavity.copy(),
         }
@@ -132,7 +137,7 @@ class SolverState:
         next step reused) is ignored. A state without ``time_scheme`` is backward Euler's,
         one without ``cavitation`` the paper's condition's;
         one without the BDF2 history starts it with a backward-Euler step; one without the
-        cycle predictor's memory starts it empty.
+        cycle predictor's memory starts it empty (and its next pressure from the match).
         """
         try:
             pressure = np.array(arrays['pressure'], dtype=float)
@@ -169,6 +174,7 @@ class SolverState:
                 memory_n=np.array(arrays.get('memory_n', np.zeros((0, 3))), dtype=float).reshape(
                     -1, 3
                 ),
+                rate_start=bool(np.asarray(arrays.get('rate_start', False))),
                 cavitation=str(np.asarray(arrays.get('cavitation', 'reynolds'))),
                 cavity=np.array(arrays.get('cavity', ()), dtype=float),
             )

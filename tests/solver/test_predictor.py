@@ -117,3 +117,22 @@ def test_a_ring_keeps_what_copying_keeps_and_leaves_earlier_memories_alone() -> 
             assert np.array_equal(x, y) and x.dtype == y.dtype
     assert np.all(np.diff(copied.t) > 0) and copied.t[0] > t - pr.MEMORY_S
     assert copied.t.size > 0.9 * pr.MEMORY_S / 0.03
+
+
+def test_the_pressure_starts_from_the_start_that_was_nearer_at_the_last_match() -> None:
+    p = np.full((5, 5), 100.0)
+    start = pr.Start(p, (np.zeros(3),), None, None, p + 1.0, p + 5.0)
+    assert pr.rate_nearer(start, p)
+    assert not pr.rate_nearer(start._replace(matched=p - 0.5), p)
+    # in the second cycle from rest some steps start from each; the flag survives a checkpoint
+    P = Parameters(n_theta=13, n_phi=13, substeps=2, predictor='cycle')
+    N, W, dt = cup_frame_inputs(P, samples_per_cycle=30)
+    s = Solver(P)
+    flags = []
+    for _ in range(2):
+        for k in range(len(N)):
+            s.step(load=N[k], omega=W[k], dt=dt)
+            flags.append(s.state.rate_start)
+            assert SolverState.from_arrays(s.state.to_arrays()).rate_start == flags[-1]
+    assert not any(flags[: len(N) // 2])  # nothing to match in the first half-second
+    assert any(flags) and not all(flags[len(N) :])
