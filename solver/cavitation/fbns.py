@@ -28,6 +28,10 @@ from solver.errors import ConvergenceError
 Array = NDArray[np.float64]
 Balance = Callable[[Array, Array], tuple[Array, sp.spmatrix, sp.spmatrix]]
 """``(p, r) -> (M, dM/dp, dM/dr)``: the mass balance (n,) and its two (n, n) Jacobians."""
+Projection = Callable[[Array], Array]
+"""``x -> x'``: a trial point of the line search moved back into the region the Newton
+matrix was made for (the solution is a fixed point of it: it changes the path, not the
+answer)."""
 
 ARMIJO = 1e-4
 """Sufficient decrease of the merit function |F|^2 / 2 a damped step must give."""
@@ -76,6 +80,7 @@ def solve(
     *,
     tol: float = 1e-10,
     max_iterations: int = 100,
+    project: Callable[[Array, Array], Projection] | None = None,
 ) -> Solution:
     """Solve ``M(p, r) = 0`` with ``p >= 0, r >= 0, p r = 0``.
 
@@ -93,6 +98,9 @@ def solve(
     tol : float
         Converged when ``max(|M| / m_s, |phi|)`` is at most ``tol``.
     max_iterations : int
+    project : callable, optional
+        ``(p, r) -> projection`` of the line search's trial points ``(p, r)`` stacked, made at
+        each iterate (see :data:`Projection`).
 
     Raises
     ------
@@ -125,7 +133,13 @@ def solve(
             format='csc',
         )
         x, lam, (f, Mp, Mr, da, db) = damped_update(
-            J, f, x, system, 'Fischer-Burmeister Newton', res
+            J,
+            f,
+            x,
+            system,
+            'Fischer-Burmeister Newton',
+            res,
+            None if project is None else project(x[:n], x[n:]),
         )
         hist.step.append(lam)
     msg = (
@@ -145,10 +159,12 @@ def damped_update(
     system: Callable[[Array], System],
     label: str,
     residual: float,
+    project: Projection | None = None,
 ) -> tuple[Array, float, System]:
     """The Newton step ``J dx = -f`` from ``x``, damped by the Armijo line search on
     ``|f|^2 / 2``: the new point, the damping factor and ``system`` there (whose first item
-    is the residual).
+    is the residual). With ``project``, each trial point is projected by it before it is
+    evaluated (see :data:`Projection`).
 
     Raises
     ------
@@ -165,6 +181,8 @@ def damped_update(
     lam = 1.0
     for _ in range(MAX_HALVINGS):
         x_new = x + lam * dx
+        if project is not None:
+            x_new = project(x_new)
         trial = system(x_new)
         f_new = trial[0]
         if (

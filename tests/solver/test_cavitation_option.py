@@ -77,3 +77,31 @@ def test_a_cycle_from_rest_conserves_the_fluid_in_every_step_and_resumes_to_the_
         again.step(load=N[k], omega=W[k], dt=dt)
     assert np.array_equal(again.state.pressure, s.state.pressure)
     assert np.array_equal(again.state.cavity, s.state.cavity)
+
+
+def test_the_steps_at_the_contact_edge_converge_without_a_retry() -> None:
+    # 21 x 21 from rest: the contact edge crosses cells; without the bounds of the line
+    # search (sphere.bounded) the Newton stalled at sample 15 in 2, 4 and 8 substeps
+    P = Parameters(n_theta=21, n_phi=21, cavitation='jfo', substeps=2, start='dry')
+    N, W, dt = cup_frame_inputs(P, samples_per_cycle=70, source='opensim-subject01')
+    s = Solver(P)
+    retries = [s.step(load=N[k], omega=W[k], dt=dt).retries for k in range(24)]
+    assert retries == [0] * 24
+    st = s.state
+    assert np.min(st.pressure) >= 0.0 and np.all((st.cavity >= 0.0) & (st.cavity <= 1.0))
+    assert np.count_nonzero(st.cavity > 0.0) > 0  # the cavity is open at the contact edge
+
+
+def test_bounded_keeps_a_contact_node_below_its_switch_point_and_the_fractions_in_range() -> None:
+    P = Parameters(n_theta=7, n_phi=7)
+    m = 25
+    x = np.concatenate([np.full(m, 2e6), np.linspace(-0.5, 1.5, m), np.zeros(3)])
+    x[0] = -10.0
+    film = np.ones(m, dtype=bool)
+    film[1] = False
+    switch = np.full(m, 1e6)
+    y = sphere.bounded(P, x, m, film, switch)
+    assert y[0] == 0.0 and y[2] == 2e6  # p >= 0; a film node is not held at its switch
+    assert 1e6 <= y[1] <= 1e6 * (1 + 1e-8)  # a contact node stops just past its switch
+    assert np.all((y[m : 2 * m] >= 0.0) & (y[m : 2 * m] <= 1.0))
+    assert np.array_equal(y[2 * m :], x[2 * m :])
