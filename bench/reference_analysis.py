@@ -3,8 +3,8 @@ of the reference quantities, written to ``bench/reference/<source>.json``.
 
 Space is extrapolated along three grids: 41, 81 and 161 nodes a side at 8 backward-Euler
 substeps for subject01's first cycle (h halves); 121, 161 and 241 at 2 BDF2 steps for its
-periodic state; 41, 57 and 81 at 8 substeps for both cycles of the ISO waveform (h falls by
-about sqrt 2), see :data:`SERIES`. Time is extrapolated
+periodic state, and for the ISO waveform's; 41, 57 and 81 at 8 substeps for the ISO
+waveform's first cycle (h falls by about sqrt 2), see :data:`SERIES`. Time is extrapolated
 along three time steps on one grid (2, 4, 8 substeps: dt halves; on 161 x 161 for
 subject01, on 81 x 81 for the ISO waveform). The value is the
 space extrapolation plus the time correction, the error bar the sum of both bars (errors
@@ -40,15 +40,20 @@ SERIES: dict[str, dict[str, tuple[tuple[Level, ...], tuple[Level, ...]]]] = {
         'periodic_81': (_BDF2_SPACE_81, _BDF2_TIME_81),
         'periodic_euler': (_COARSE, _TIME_81),
     },
-    'iso': {'first': (_COARSE, _TIME_81), 'periodic': (_COARSE, _TIME_81)},
+    'iso': {
+        'first': (_COARSE, _TIME_81),
+        'periodic': (_BDF2_SPACE, _BDF2_TIME),
+        'periodic_euler': (_COARSE, _TIME_81),
+    },
 }
 """The (space, time) series of each source and cycle: subject01's first cycle on 41, 81 and
 161 nodes and in time on 161 x 161 (backward Euler); its periodic state with BDF2, solved
 for (:func:`solver.periodic.periodic`), on 121, 161 and 241 nodes at 2 steps per sample and
 in time on 161 x 161 (2, 4, 8 steps); beside it the coarser BDF2 series (81, 121, 161 nodes,
 in time on 81 x 81), whose time correction does not carry over to finer grids, and the
-earlier backward-Euler series of marched levels; the ISO waveform's cycles on 41, 57 and 81
-nodes and in time on 81 x 81."""
+earlier backward-Euler series of marched levels. The ISO waveform's first cycle on 41, 57
+and 81 nodes and in time on 81 x 81 (backward Euler); its periodic state on the same BDF2
+levels as subject01's, beside the earlier backward-Euler series."""
 PER_STEP = ('p_max', 'h_min')
 
 
