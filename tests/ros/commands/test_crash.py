@@ -31,10 +31,11 @@ def _steps(path: Path) -> int:
         return 0
 
 
-def _chunk_written(run: Path) -> bool:
-    """Whether the recording in ``run`` has a chunk on disk (the recorder closes one at
-    least every second); before that a kill loses every message, as documented."""
-    return any(f.stat().st_size > MCAP_HEADER for f in run.glob('*.mcap'))
+def _size(run: Path) -> int:
+    """The bytes of the recording in ``run`` on disk: it grows by a chunk at a time (the
+    recorder closes one at least every second); before the first a kill loses every
+    message, as documented."""
+    return sum(f.stat().st_size for f in run.glob('*.mcap'))
 
 
 def test_kill_9_then_repair_then_resume_gives_the_uninterrupted_wear(tmp_path: Path) -> None:
@@ -70,15 +71,25 @@ def test_kill_9_then_repair_then_resume_gives_the_uninterrupted_wear(tmp_path: P
             f'checkpoint={cp}',
             '--param',
             'checkpoint_every=1',
+            # at half the bag's speed (about 2.5 s) the run outlasts a chunk after step 25
+            '--rate',
+            '0.5',
         ],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
         env=os.environ.copy(),
     )
     end = time.monotonic() + 120
-    while _steps(cp) < 25 or not _chunk_written(run):
+    while _steps(cp) < 25:
         assert proc.poll() is None, 'the replay ended before it was killed'
-        assert time.monotonic() < end, 'no checkpoint of 25 steps and no chunk within 120 s'
+        assert time.monotonic() < end, 'no checkpoint of 25 steps within 120 s'
+        time.sleep(0.02)
+    # a chunk closed after that step holds answers (the first may close before the
+    # solver's first answer, holding inputs only)
+    size = _size(run)
+    while _size(run) <= max(size, MCAP_HEADER):
+        assert proc.poll() is None, 'the replay ended before it was killed'
+        assert time.monotonic() < end, 'no chunk after step 25 within 120 s'
         time.sleep(0.02)
     proc.send_signal(signal.SIGKILL)
     proc.wait(timeout=30)
