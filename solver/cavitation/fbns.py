@@ -164,7 +164,8 @@ def damped_update(
     """The Newton step ``J dx = -f`` from ``x``, damped by the Armijo line search on
     ``|f|^2 / 2``: the new point, the damping factor and ``system`` there (whose first item
     is the residual). With ``project``, each trial point is projected by it before it is
-    evaluated (see :data:`Projection`).
+    evaluated (see :data:`Projection`); where no projected point decreases the merit, the
+    search goes again without the projection.
 
     Raises
     ------
@@ -191,5 +192,7 @@ def damped_update(
         ):
             return x_new, lam, trial
         lam *= 0.5
+    if project is not None:  # the bounds hold the step back: the plain step's search
+        return damped_update(J, f, x, system, label, residual)
     msg = f'{label}: no descent step (residual {residual:.3g})'
     raise ConvergenceError(msg)
