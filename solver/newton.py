@@ -148,16 +148,26 @@ class StepProblem:
         I = (slice(1, -1), slice(1, -1))
         inner = values.reshape(out[I].shape)
         if st is not None:
-            if n is None:
-                opens = st.p_t[I]
-            else:
-                P = self.P
-                h_rigid = geometric_gap(P, self.grid, n)[I] + self.u_w[I]
-                opens = np.maximum((P.boundary_layer - h_rigid) / P.k_d, 0.0)
-            switch = opens * (1.0 + SWITCH_MARGIN) + SWITCH_MARGIN
-            inner = np.where(st.film[I], inner, np.minimum(inner, switch))
+            opens = st.p_t[I] if n is None else switch_points(self.P, self.grid, self.u_w, n)
+            inner = held_at_switch(inner, st.film[I], opens)
         out[1:-1, 1:-1] = np.clip(inner, 0.0, self.P.pressure_cap)
         return out
+
+
+def switch_points(P: Parameters, grid: Grid, u_w: Array, n: Array) -> Array:
+    """(nt-2, np-2) the fluid pressure at which each interior node's film opens at the
+    eccentricity ``n``: ``(Delta_b - h_g(n) - u_w) / k_d``, at least 0, Pa."""
+    I = (slice(1, -1), slice(1, -1))
+    h_rigid = geometric_gap(P, grid, n)[I] + u_w[I]
+    return np.maximum((P.boundary_layer - h_rigid) / P.k_d, 0.0)
+
+
+def held_at_switch(values: Array, film: NDArray[np.bool_], switch: Array) -> Array:
+    """``values`` (Pa) with each node not in ``film`` at most just past its ``switch``
+    point (:data:`SWITCH_MARGIN`); all three of one shape."""
+    limit = switch * (1.0 + SWITCH_MARGIN) + SWITCH_MARGIN
+    out: Array = np.where(film, values, np.minimum(values, limit))
+    return out
 
 
 def solve_pressure(

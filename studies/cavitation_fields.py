@@ -36,10 +36,7 @@ def walk(
     from solver.gait import cup_frame_inputs
 
     P = dataclasses.replace(
-        Parameters(**{**DEFAULT_SETTING, **setting}),
-        cavitation=cavitation,
-        start='dry',
-        tol_N=1e-3,
+        Parameters(**{**DEFAULT_SETTING, **setting}), cavitation=cavitation, start='dry'
     )
     N, W, dt = cup_frame_inputs(P, samples_per_cycle=70, source='opensim-subject01')
     s = Solver(P)

@@ -30,9 +30,9 @@ from numpy.typing import NDArray
 from solver.cavitation.fbns import History, damped_update, fischer_burmeister
 from solver.cavitation.fbns import solve as fb_solve
 from solver.errors import ConvergenceError
-from solver.film import Kinematics, LocalState, geometric_gap, local_state
+from solver.film import Kinematics, LocalState, local_state
 from solver.grid import Grid
-from solver.newton import SWITCH_MARGIN, load_scale
+from solver.newton import held_at_switch, load_scale, switch_points
 from solver.parameters import Parameters
 from solver.reynolds import _geometry, load, load_derivatives, stencil_matrix
 
@@ -317,7 +317,7 @@ def solve_pressure(
     def project(p_in: Array, r_in: Array) -> Callable[[Array], Array]:
         p, _ = full(p_in, r_in)
         film = local_state(P, grid, p, u_w, kin).film[inner].ravel()
-        switch = switch_points(P, grid, u_w, kin.n)
+        switch = switch_points(P, grid, u_w, kin.n).ravel()
         size = p_in.size
         return lambda x: bounded(P, x, size, film, switch)
 
@@ -334,27 +334,18 @@ def solve_pressure(
     return p, r, local_state(P, grid, p, u_w, kin), sol.history
 
 
-def switch_points(P: Parameters, grid: Grid, u_w: Array, n: Array) -> Array:
-    """(n_unknowns,) the fluid pressure at which each interior node's film opens at the
-    eccentricity ``n`` (``(Delta_b - h_g - u_w) / k_d``, at least 0), Pa."""
-    inner = (slice(1, -1), slice(1, -1))
-    h_rigid = geometric_gap(P, grid, n)[inner].ravel() + u_w[inner].ravel()
-    return np.maximum((P.boundary_layer - h_rigid) / P.k_d, 0.0)
-
-
 def bounded(P: Parameters, x: Array, m: int, film: NDArray[np.bool_], switch: Array) -> Array:
     """A trial point ``x`` (p, r and possibly n, stacked; ``m`` interior nodes each) moved
     into the bounds of the problem: ``0 <= p <= pressure_cap``, ``0 <= r <= 1``, and a node
     in contact (``film`` False at the iterate) at most just past its switch point ``switch``
-    (Pa), as the update of the paper's condition moves it
-    (:meth:`solver.newton.StepProblem.with_interior`). Without it the semismooth Newton
+    (Pa, flat; :func:`solver.newton.switch_points`), as the update of the paper's condition
+    moves it (:meth:`solver.newton.StepProblem.with_interior`). Without it the semismooth Newton
     stalls at the contact edge: the Newton step moves a contact node's pressure, weakly
     determined while its gap is pinned at Delta_b, across the switch and back, and the line
     search takes steps of 1e-3..1e-4 for tens of updates (21 x 21, from rest: a step of the
     first cycle failed in 2, 4 and 8 substeps; with it four cycles run with no retry)."""
     out = x.copy()
-    p = np.where(film, x[:m], np.minimum(x[:m], switch * (1.0 + SWITCH_MARGIN) + SWITCH_MARGIN))
-    out[:m] = np.clip(p, 0.0, P.pressure_cap)
+    out[:m] = np.clip(held_at_switch(x[:m], film, switch), 0.0, P.pressure_cap)
     out[m : 2 * m] = np.clip(x[m : 2 * m], 0.0, 1.0)
     return out
 
@@ -489,7 +480,7 @@ def solve_step(
         film = st.film[inner].ravel()
 
         def project(y: Array, film: NDArray[np.bool_] = film) -> Array:
-            return bounded(P, y, m, film, switch_points(P, grid, u_w, y[2 * m :]))
+            return bounded(P, y, m, film, switch_points(P, grid, u_w, y[2 * m :]).ravel())
 
         x, lam, (f, st, da, db, F) = damped_update(
             J, f, x, system, 'mass-conserving step', res, project
