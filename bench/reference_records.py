@@ -28,10 +28,14 @@ class Level(NamedTuple):
     """``euler``: backward Euler, played cycle after cycle (``NxK``). ``bdf2``: BDF2, its
     periodic state solved by :func:`solver.periodic.periodic` at the tight tolerances
     :data:`TIGHT` (``NbK``)."""
+    cavitation: str = 'reynolds'
+    """``Parameters.cavitation``: ``reynolds`` (the paper's (38)) or ``jfo`` (the
+    mass-conserving condition; the name ends in ``j``: ``81x8j``)."""
 
     @property
     def name(self) -> str:
-        return f'{self.nodes}{"b" if self.scheme == "bdf2" else "x"}{self.substeps}'
+        tail = 'j' if self.cavitation == 'jfo' else ''
+        return f'{self.nodes}{"b" if self.scheme == "bdf2" else "x"}{self.substeps}{tail}'
 
     @property
     def h(self) -> float:
@@ -49,24 +53,30 @@ class Level(NamedTuple):
         }
         if self.scheme == 'bdf2':
             P |= {'time_scheme': 'bdf2', **TIGHT}
+        if self.cavitation != 'reynolds':
+            P['cavitation'] = self.cavitation
         return P
 
     @classmethod
     def parse(cls, text: str) -> Level:
         t = text.lower()
+        cavitation = 'reynolds'
+        if t.endswith('j'):
+            t, cavitation = t[:-1], 'jfo'
         sep = 'b' if 'b' in t else 'x'
         try:
             n, k = (int(x) for x in t.split(sep))
         except ValueError:
             msg = (
                 'a level looks like 81x4 (nodes a side x backward-Euler substeps) or 81b2 '
-                f'(BDF2 steps per sample), got {text!r}'
+                '(BDF2 steps per sample), with a j at the end for the mass-conserving '
+                f'cavitation (81x4j), got {text!r}'
             )
             raise SystemExit(msg) from None
         if n < 5 or k < 1:
             msg = f'level {text!r}: at least 5 nodes a side and 1 substep'
             raise SystemExit(msg)
-        return cls(n, k, 'bdf2' if sep == 'b' else 'euler')
+        return cls(n, k, 'bdf2' if sep == 'b' else 'euler', cavitation)
 
 
 TIGHT: dict[str, Any] = {'tol_N': 1e-4, 'tol_p': 1e-6}
@@ -114,6 +124,7 @@ class Record:
             'nodes': self.level.nodes,
             'substeps': self.level.substeps,
             'time_scheme': self.level.scheme,
+            'cavitation': self.level.cavitation,
             'parameters': self.level.parameters,
             'samples_per_cycle': SAMPLES_PER_CYCLE,
             'start': 'dry',
@@ -132,7 +143,12 @@ class Record:
         an earlier, looser test does not)."""
         from solver.periodic import settled
 
-        level = Level(data['nodes'], data['substeps'], data.get('time_scheme', 'euler'))
+        level = Level(
+            data['nodes'],
+            data['substeps'],
+            data.get('time_scheme', 'euler'),
+            data.get('cavitation', 'reynolds'),
+        )
         wear = list(data['cycle_wear_mm3_per_year'])
         done = bool(data['periodic'])
         if level.scheme == 'bdf2' and done:

@@ -8,15 +8,17 @@ the cavity fraction, ``p >= 0, r >= 0, p r = 0``, are written as the 2 n equatio
 (``phi = 0`` exactly when ``a >= 0, b >= 0, a b = 0``; ``p_s`` scales the pressure to the
 size of ``r``). Newton's matrix takes the B-derivative of ``phi`` (at ``a = b = 0`` the
 element ``1 - 1/sqrt(2)`` of both partials) and the step is damped by an Armijo line
-search on ``|F|^2 / 2``. The whole bordered system is factorised at once (sparse LU); the
-Schur reduction onto p of Woloszynski et al. (2015) is an optimisation of the same step.
+search on ``|F|^2 / 2``. :func:`solve` factorises the whole bordered system at once
+(sparse LU). :func:`reduction` eliminates one unknown of each node through its
+complementarity row (the Schur reduction of Woloszynski et al. 2015): the step's linear
+system then has one unknown a node, on the pattern of the mass balance alone.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, TypeVar
+from typing import Any, NamedTuple, TypeVar
 
 import numpy as np
 import scipy.sparse as sp
@@ -50,6 +52,38 @@ def fischer_burmeister(a: Array, b: Array) -> tuple[Array, Array, Array]:
     da = np.where(corner, CORNER, 1.0 - a / safe)
     db = np.where(corner, CORNER, 1.0 - b / safe)
     return phi, da, db
+
+
+class Reduction(NamedTuple):
+    """The complementarity rows ``(da / p_s) dp + db dr = -phi`` solved for one unknown of
+    each node: the other's step is ``dp = S_p z + a_p``, ``dr = S_r z + a_r`` in the kept
+    one ``z`` (the pressure where ``db >= da``, the cavity fraction elsewhere: the larger
+    partial is at least ``1 - 1/sqrt(2)``, so nothing is divided by zero). All (n,)."""
+
+    keep_p: NDArray[np.bool_]
+    S_p: Array
+    a_p: Array
+    S_r: Array
+    a_r: Array
+
+    def steps(self, z: Array) -> tuple[Array, Array]:
+        """``(dp, dr)`` of the kept unknowns' step ``z``."""
+        return self.S_p * z + self.a_p, self.S_r * z + self.a_r
+
+
+def reduction(phi: Array, da: Array, db: Array, p_scale: float) -> Reduction:
+    """Eliminate one unknown of each node through its Fischer-Burmeister row (see
+    :class:`Reduction`). A row ``A_p dp + A_r dr = b`` of the balance becomes
+    ``(A_p S_p + A_r S_r) z = b - A_p a_p - A_r a_r``: the columns scaled, the pattern
+    kept."""
+    keep_p = db >= da
+    one, zero = np.ones_like(phi), np.zeros_like(phi)
+    safe_b, safe_a = np.where(keep_p, db, 1.0), np.where(keep_p, 1.0, da)
+    S_p = np.where(keep_p, one, -p_scale * db / safe_a)
+    a_p = np.where(keep_p, zero, -p_scale * phi / safe_a)
+    S_r = np.where(keep_p, -da / p_scale / safe_b, one)
+    a_r = np.where(keep_p, -phi / safe_b, zero)
+    return Reduction(keep_p, S_p, a_p, S_r, a_r)
 
 
 @dataclass
@@ -133,7 +167,7 @@ def solve(
             format='csc',
         )
         x, lam, (f, Mp, Mr, da, db) = damped_update(
-            J,
+            direction(J, f, 'Fischer-Burmeister Newton', res),
             f,
             x,
             system,
@@ -152,8 +186,23 @@ def solve(
 System = TypeVar('System', bound=tuple[Any, ...])
 
 
+def direction(J: sp.csc_matrix, f: Array, label: str, residual: float) -> Array:
+    """The Newton step ``J dx = -f`` (sparse LU).
+
+    Raises
+    ------
+    ConvergenceError
+        ``J`` is singular (named by ``label``, with the current ``residual``).
+    """
+    try:
+        return spla.splu(J).solve(-f)  # type: ignore[no-any-return]
+    except RuntimeError as exc:  # exactly singular
+        msg = f'{label}: singular Newton matrix (residual {residual:.3g})'
+        raise ConvergenceError(msg) from exc
+
+
 def damped_update(
-    J: sp.csc_matrix,
+    dx: Array,
     f: Array,
     x: Array,
     system: Callable[[Array], System],
@@ -161,23 +210,18 @@ def damped_update(
     residual: float,
     project: Projection | None = None,
 ) -> tuple[Array, float, System]:
-    """The Newton step ``J dx = -f`` from ``x``, damped by the Armijo line search on
-    ``|f|^2 / 2``: the new point, the damping factor and ``system`` there (whose first item
-    is the residual). With ``project``, each trial point is projected by it before it is
-    evaluated (see :data:`Projection`); where no projected point decreases the merit, the
-    search goes again without the projection.
+    """The Newton step ``dx`` from ``x`` (of the residual ``f``), damped by the Armijo
+    line search on ``|f|^2 / 2``: the new point, the damping factor and ``system`` there
+    (whose first item is the residual). With ``project``, each trial point is projected by
+    it before it is evaluated (see :data:`Projection`); where no projected point decreases
+    the merit, the search goes again without the projection.
 
     Raises
     ------
     ConvergenceError
-        ``J`` is singular, or no damped step decreases the merit (named by ``label``, with
-        the current ``residual``).
+        No damped step decreases the merit (named by ``label``, with the current
+        ``residual``).
     """
-    try:
-        dx = spla.splu(J).solve(-f)
-    except RuntimeError as exc:  # exactly singular
-        msg = f'{label}: singular Newton matrix (residual {residual:.3g})'
-        raise ConvergenceError(msg) from exc
     merit = 0.5 * float(f @ f)
     lam = 1.0
     for _ in range(MAX_HALVINGS):
@@ -193,6 +237,6 @@ def damped_update(
             return x_new, lam, trial
         lam *= 0.5
     if project is not None:  # the bounds hold the step back: the plain step's search
-        return damped_update(J, f, x, system, label, residual)
+        return damped_update(dx, f, x, system, label, residual)
     msg = f'{label}: no descent step (residual {residual:.3g})'
     raise ConvergenceError(msg)

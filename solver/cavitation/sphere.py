@@ -27,14 +27,15 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from solver.cavitation.fbns import History, damped_update, fischer_burmeister
+from solver.cavitation.fbns import History, damped_update, fischer_burmeister, reduction
 from solver.cavitation.fbns import solve as fb_solve
 from solver.errors import ConvergenceError
 from solver.film import Kinematics, LocalState, local_state
 from solver.grid import Grid
+from solver.linear import factorize
 from solver.newton import held_at_switch, load_scale, switch_points
 from solver.parameters import Parameters
-from solver.reynolds import _geometry, load, load_derivatives, stencil_matrix
+from solver.reynolds import _geometry, load, load_derivatives, pattern_values, stencil_matrix
 
 Array = NDArray[np.float64]
 
@@ -103,10 +104,11 @@ def rows_d_dn(grid: Grid, R: float, dt: float, state: LocalState, p: Array, r: A
     return np.ascontiguousarray(out.reshape(3, -1).T)
 
 
-def jacobians(
+def stencils(
     grid: Grid, R: float, dt: float, state: LocalState, p: Array, r: Array
-) -> tuple[sp.csc_matrix, sp.csc_matrix]:
-    """``d rows / dp`` and ``d rows / dr`` on the interior unknowns, CSC."""
+) -> tuple[Array, Array]:
+    """``d rows / dp`` and ``d rows / dr`` as 5-point stencils (5, nt-2, np-2), laid out as
+    :func:`solver.reynolds.pattern_values` takes them (centre, theta-, theta+, phi-, phi+)."""
     c, d = state.coeffs, state.d_dp
     shape = (5, grid.theta.size - 2, grid.phi.size - 2)
     Jp, Jr = np.zeros(shape), np.zeros(shape)
@@ -125,7 +127,84 @@ def jacobians(
         Jp,
         Jr,
     )
+    return Jp, Jr
+
+
+def jacobians(
+    grid: Grid, R: float, dt: float, state: LocalState, p: Array, r: Array
+) -> tuple[sp.csc_matrix, sp.csc_matrix]:
+    """``d rows / dp`` and ``d rows / dr`` on the interior unknowns, CSC."""
+    Jp, Jr = stencils(grid, R, dt, state, p, r)
     return stencil_matrix(grid, Jp), stencil_matrix(grid, Jr)
+
+
+def reduced_direction(
+    grid: Grid,
+    Jp: Array,
+    Jr: Array,
+    Mn: Array,
+    Np: Array,
+    Nn: Array,
+    M: Array,
+    phi: Array,
+    F: Array,
+    da: Array,
+    db: Array,
+) -> Array:
+    """The Newton step of the bordered mass-conserving system, solved with one unknown a
+    node (:func:`solver.cavitation.fbns.reduction`) on the grid's 5-point pattern and its
+    factorisation (:func:`solver.linear.factorize`), the load rows by their Schur
+    complement as in :mod:`solver.coupled`. The same step as the whole system's, to
+    round-off.
+
+    Parameters
+    ----------
+    Jp, Jr : (5, nt-2, np-2) arrays
+        :func:`stencils` (kg/s/Pa, kg/s).
+    Mn : (m, 3) array
+        :func:`rows_d_dn`, kg/s.
+    Np : (3, m) array
+        ``dN/dp``, N/Pa.
+    Nn : (3, 3) array
+        ``dN/dn``, N.
+    M : (m,) array
+        :func:`rows`, kg/s.
+    phi, da, db : (m,) arrays
+        The Fischer-Burmeister rows of ``p / PRESSURE_SCALE`` and ``r``, and their partials.
+    F : (3,) array
+        Load error, N.
+
+    Returns
+    -------
+    (2 m + 3,) array
+        ``(dp, dr, dn)``.
+
+    Raises
+    ------
+    ConvergenceError
+        The reduced matrix is exactly singular.
+    """
+    red = reduction(phi, da, db, PRESSURE_SCALE)
+    vp, vr = pattern_values(Jp), pattern_values(Jr)
+    rows_, cols = grid.rows, grid.cols
+    K = vp * red.S_p[cols] + vr * red.S_r[cols]
+    m = M.size
+    b = -M - np.bincount(rows_, vp * red.a_p[cols] + vr * red.a_r[cols], minlength=m)
+    try:
+        factor = factorize(grid, K)
+    except RuntimeError as exc:
+        msg = 'mass-conserving step: singular reduced Newton matrix'
+        raise ConvergenceError(msg) from exc
+    X = factor.solve(np.column_stack([b, Mn]))
+    z0, Zn = X[:, 0], X[:, 1:]
+    NS = Np * red.S_p
+    try:
+        dn = np.linalg.solve(Nn - NS @ Zn, -F - Np @ red.a_p - NS @ z0)
+    except np.linalg.LinAlgError as exc:
+        msg = 'mass-conserving step: singular load rows'
+        raise ConvergenceError(msg) from exc
+    dp, dr = red.steps(z0 - Zn @ dn)
+    return np.concatenate([dp, dr, dn])
 
 
 @_jit
@@ -466,16 +545,20 @@ def solve_step(
             p, r, n = full(x)
             return p, r, n, st, hist
         p, r, n = full(x)
-        Jp, Jr = jacobians(grid, R, dt, st, p, r)
-        Mn = rows_d_dn(grid, R, dt, st, p, r)
+        Jp, Jr = stencils(grid, R, dt, st, p, r)
         Np, Nn = load_derivatives(grid, R, st)
-        J = sp.bmat(
-            [
-                [Jp / m_scale, Jr / m_scale, sp.csc_matrix(Mn / m_scale)],
-                [sp.diags(da / PRESSURE_SCALE), sp.diags(db), None],
-                [sp.csc_matrix(Np / N_scale), None, sp.csc_matrix(Nn / N_scale)],
-            ],
-            format='csc',
+        dx = reduced_direction(
+            grid,
+            Jp,
+            Jr,
+            rows_d_dn(grid, R, dt, st, p, r),
+            Np,
+            Nn,
+            f[:m] * m_scale,
+            f[m : 2 * m],
+            F,
+            da,
+            db,
         )
         film = st.film[inner].ravel()
 
@@ -483,7 +566,7 @@ def solve_step(
             return bounded(P, y, m, film, switch_points(P, grid, u_w, y[2 * m :]).ravel())
 
         x, lam, (f, st, da, db, F) = damped_update(
-            J, f, x, system, 'mass-conserving step', res, project
+            dx, f, x, system, 'mass-conserving step', res, project
         )
         hist.step.append(lam)
     msg = (

@@ -114,6 +114,29 @@ def test_a_coarse_level_regenerates_from_nothing_and_by_resuming(
     assert whole.latest == again.latest
 
 
+def test_a_mass_conserving_level_is_played_and_recorded_under_its_condition(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(records, 'RECORDS', tmp_path / 'records')
+    monkeypatch.setattr(reference, 'CHECKPOINTS', tmp_path / 'states')
+    log = (tmp_path / 'log.txt').open('w')
+    level = Level.parse('13x2j')
+    assert level == Level(13, 2, 'euler', 'jfo') and level.name == '13x2j'
+    jfo = run_level('subject01', level, max_cycles=1, tol=0.01, log=log)
+    data = json.loads((tmp_path / 'records' / 'subject01-13x2j.json').read_text())
+    assert data['cavitation'] == 'jfo' and data['parameters']['cavitation'] == 'jfo'
+    loaded = records.load_record('subject01', level)
+    assert loaded is not None and loaded.level == level
+    with np.load(tmp_path / 'states' / 'subject01-13x2j.npz') as z:
+        assert z['cavity'].shape == (13, 13) and np.max(z['cavity']) > 0.0
+    paper = run_level('subject01', Level(13, 2), max_cycles=1, tol=0.01, log=log)
+    assert records.load_record('subject01', Level(13, 2)).level.cavitation == 'reynolds'
+    # the mass-conserving condition wears more on this grid (39.2 against 35.9)
+    assert jfo.cycle_wear[0] > 1.05 * paper.cycle_wear[0]
+    with pytest.raises(SystemExit, match='j at the end'):
+        Level.parse('13j2')
+
+
 def test_a_bdf2_level_solves_for_its_periodic_state_and_resumes_to_the_bit(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:

@@ -71,6 +71,53 @@ def test_the_jacobians_are_the_derivatives(step) -> None:
         assert np.max(np.abs(fd - col)) <= 1e-6 * np.max(np.abs(col))
 
 
+def test_the_reduced_step_is_the_whole_systems(step) -> None:
+    """One unknown a node (the Schur reduction through the complementarity rows) gives the
+    Newton step of the whole bordered system, at an iterate with film, cavity and corner
+    nodes (p = r = 0) and with both partials of some rows away from 0 and 1."""
+    import scipy.sparse as sps
+    import scipy.sparse.linalg as spla
+
+    from solver.cavitation.fbns import fischer_burmeister
+    from solver.reynolds import load_derivatives
+
+    grid, kin, p0, before = step
+    rng = np.random.default_rng(5)
+    inner = (slice(1, -1), slice(1, -1))
+    shape = (grid.shape[0] - 2, grid.shape[1] - 2)
+    p, r = p0.copy(), np.zeros(grid.shape)
+    cav = rng.uniform(size=shape) < 0.4
+    p[inner] = np.where(cav, 0.0, p[inner] + 1e4 * rng.uniform(0.0, 1.0, shape))
+    r[inner] = np.where(cav, rng.uniform(0.0, 0.8, shape), 0.0)
+    r[inner] += np.where(rng.uniform(size=shape) < 0.2, 1e-3, 0.0)  # both nonzero
+    corner = rng.uniform(size=shape) < 0.1
+    p[inner] = np.where(corner, 0.0, p[inner])
+    r[inner] = np.where(corner, 0.0, r[inner])
+    R, dt = P.cup_radius, kin.dt
+    st = _state(grid, kin, p, before)
+    Jp, Jr = sphere.stencils(grid, R, dt, st, p, r)
+    Mn = sphere.rows_d_dn(grid, R, dt, st, p, r)
+    Np, Nn = load_derivatives(grid, R, st)
+    M = sphere.rows(grid, R, dt, st, p, r, before.rho_h)
+    phi, da, db = fischer_burmeister(p[inner].ravel() / sphere.PRESSURE_SCALE, r[inner].ravel())
+    assert np.any(db < da) and np.any(db > da) and np.any(np.minimum(da, db) > 0.05)
+    F = load(grid, R, st.p_t) - np.array([100.0, -2000.0, 300.0])
+    dx = sphere.reduced_direction(grid, Jp, Jr, Mn, Np, Nn, M, phi, F, da, db)
+    Ap, Ar = sphere.jacobians(grid, R, dt, st, p, r)
+    J = sps.bmat(
+        [
+            [Ap, Ar, sps.csc_matrix(Mn)],
+            [sps.diags(da / sphere.PRESSURE_SCALE), sps.diags(db), None],
+            [sps.csc_matrix(Np), None, sps.csc_matrix(Nn)],
+        ],
+        format='csc',
+    )
+    whole = spla.splu(J).solve(-np.concatenate([M, phi, F]))
+    m = grid.n_unknowns
+    for part in (slice(0, m), slice(m, 2 * m), slice(2 * m, None)):
+        assert np.max(np.abs(dx[part] - whole[part])) <= 1e-8 * np.max(np.abs(whole[part]))
+
+
 def _film_at(n: np.ndarray, grid) -> np.ndarray:
     """The content of a film at rest at eccentricity n (p = 0)."""
     kin = Kinematics(n, n, np.zeros(3), 0.01)
