@@ -111,12 +111,13 @@ def floats(values: Array) -> array.array:
 
 
 def field_array(values: Any, shape: tuple[int, int] | None = None) -> Array:
-    """float64[] field of either message kind -> ndarray (optionally reshaped)."""
+    """float64[] (or float32[]) field of either message kind -> float64 ndarray (optionally
+    reshaped)."""
     a = (
-        np.frombuffer(values, dtype=np.float64)
+        np.frombuffer(values, dtype=np.float32 if values.typecode == 'f' else np.float64)
         if isinstance(values, array.array)
-        else np.asarray(values, dtype=float)
-    )
+        else np.asarray(values)
+    ).astype(float, copy=False)
     if shape is not None:
         if a.size != shape[0] * shape[1]:
             need = shape[0] * shape[1]
@@ -192,6 +193,7 @@ def pressure_message(ns: int, r: StepResult, theta: Array, phi: Array, cup_radiu
     m.pressure = floats(r.pressure)
     m.contact_pressure = floats(r.contact_pressure)
     m.film_thickness = floats(r.film)
+    m.film_fraction = array.array('f', np.asarray(r.film_fraction, dtype=np.float32).tobytes())
     return m
 
 
@@ -289,13 +291,18 @@ def diagnostics_message(
 
 
 def pressure_fields(m: Any) -> dict[str, Array]:
-    """``PressureGrid`` -> ``{'pressure', 'contact_pressure', 'film_thickness'}`` (nt, np)."""
+    """``PressureGrid`` -> ``{'pressure', 'contact_pressure', 'film_thickness'}`` (nt, np),
+    and ``'film_fraction'`` when the message has one (the mass-conserving condition)."""
     shape = (int(m.n_theta), int(m.n_phi))
-    return {
+    out = {
         'pressure': field_array(m.pressure, shape),
         'contact_pressure': field_array(m.contact_pressure, shape),
         'film_thickness': field_array(m.film_thickness, shape),
     }
+    fraction = field_array(getattr(m, 'film_fraction', ()))
+    if fraction.size == shape[0] * shape[1]:
+        out['film_fraction'] = fraction.reshape(shape)
+    return out
 
 
 def grid_angles(m: Any) -> tuple[Array, Array]:

@@ -422,6 +422,7 @@ class Solver:
             factorizations=h.factorizations,
             pressure_residuals=tuple(h.pressure),
             load_residuals=tuple(h.load),
+            cavity=cavity.copy(),
         )
 
 

@@ -222,6 +222,9 @@ class StepResult:
     retries: int = 0
     """Times the sample was solved again in more substeps after it did not converge
     (:data:`RETRY_FACTORS`); 0 when the first attempt converged."""
+    cavity: Array = field(default_factory=lambda: np.zeros(0))
+    """Cavity fraction r of the mass-conserving condition (``cavitation = 'jfo'``), 0 in a
+    full film; empty under the paper's (38)."""
 
     @property
     def total_pressure(self) -> Array:
@@ -242,6 +245,12 @@ class StepResult:
     def full_film(self) -> bool:
         """True when no node is in contact (full-film regime), False when mixed."""
         return not bool(np.any(self.contact_pressure > 0.0))
+
+    @property
+    def film_fraction(self) -> Array:
+        """The share of the gap the fluid fills, ``1 - r`` (-), under the mass-conserving
+        condition; empty under the paper's (38), which has no such field."""
+        return 1.0 - self.cavity
 
 
 def _inputs(arrays: Mapping[str, ArrayLike], name: str) -> Array:

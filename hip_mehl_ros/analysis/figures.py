@@ -230,13 +230,21 @@ def fields(plt: Any, d: dict[str, Any], k: int, tk: float, path: Path) -> None:
     th, ph = np.degrees(d['theta']), np.degrees(d['phi'])
     p_t = (d['pressure'][k] + d['contact_pressure'][k]) / 1e6
     h = d['film_thickness'][k] * 1e9
-    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4.2), constrained_layout=True)
+    fraction = d['film_fraction'][k] if 'film_fraction' in d else None
+    panels = 2 if fraction is None else 3
+    fig, axes = plt.subplots(1, panels, figsize=(5 * panels, 4.2), constrained_layout=True)
+    a, b = axes[0], axes[1]
     m = a.pcolormesh(ph, th, p_t, shading='gouraud', cmap='inferno')
     fig.colorbar(m, ax=a, label='total pressure p + p_c (MPa)')
     m = b.pcolormesh(ph, th, h, shading='gouraud', cmap='viridis', norm=lognorm(h))
     fig.colorbar(m, ax=b, label='film thickness h (nm)')
+    if fraction is not None:
+        c = axes[2]
+        m = c.pcolormesh(ph, th, fraction, shading='gouraud', cmap='Blues', vmin=0.0, vmax=1.0)
+        fig.colorbar(m, ax=c, label='film fraction 1 - r (-)')
+        c.set_title(f'film fraction (mass-conserving), min {np.nanmin(fraction):.2f}')
     contact = d['contact_pressure'][k] > 0
-    for ax in (a, b):
+    for ax in axes:
         if np.any(contact):
             ax.contour(ph, th, contact.astype(float), levels=[0.5], colors='w', linewidths=0.8)
         ax.set_xlabel('phi (deg)')

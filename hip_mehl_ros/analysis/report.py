@@ -55,7 +55,8 @@ CAPTIONS = {
     'eccentricity': 'Eccentricity n of the head (components and |n|; Fig. 10 of the paper).',
     'cycle': 'Peak pressure (Fig. 15), minimum film with the share of nodes in contact, and '
     'the accumulated wear volume (Fig. 20).',
-    'fields': 'Total pressure and film at the highest p_max; white: the contact zone '
+    'fields': 'Total pressure and film (and, with the mass-conserving cavitation, the film '
+    'fraction) at the highest p_max; white: the contact zone '
     '(Figs. 11-14).',
     'pressures': 'Fluid pressure p and contact pressure p_c apart, at the highest p_max and '
     'at a full-film instant when there is one (Figs. 11-13, 16).',

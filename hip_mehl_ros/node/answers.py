@@ -171,12 +171,15 @@ class Answers:
 
 
 def view_colour(result: Any, field: str) -> tuple[Any, float]:
-    """The field that colours the live view's cup (``view_field``: pressure, film or wear)
-    and its colour scale."""
+    """The field that colours the live view's cup (``view_field``: pressure, film, wear or
+    fraction) and its colour scale."""
     from hip_mehl_ros.node.live_view import FILM_SCALE_M, PRESSURE_SCALE_PA
 
     if field == 'film':
         return result.film, FILM_SCALE_M
     if field == 'wear':
         return result.wear_depth, max(float(np.max(result.wear_depth)), 1e-30)
+    if field == 'fraction':
+        fraction = result.film_fraction
+        return (fraction if fraction.size else np.ones_like(result.film)), 1.0
     return result.total_pressure, PRESSURE_SCALE_PA

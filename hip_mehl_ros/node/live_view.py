@@ -33,10 +33,11 @@ last (the paper's gait peaks are 10-15 MPa)."""
 ECCENTRICITY_SCALE = 50.0
 ARROW_M_PER_N = 5e-6
 """Arrow length per newton of load, m (3 kN: 15 mm, about the cup's radius)."""
-VIEW_FIELDS = ('pressure', 'film', 'wear')
+VIEW_FIELDS = ('pressure', 'film', 'wear', 'fraction')
 """What the cup mesh can be coloured by (node parameter ``view_field``): total pressure on
-:data:`PRESSURE_SCALE_PA`, film thickness on :data:`FILM_SCALE_M`, or linear wear on 0 to
-its largest value so far."""
+:data:`PRESSURE_SCALE_PA`, film thickness on :data:`FILM_SCALE_M`, linear wear on 0 to its
+largest value so far, or the film fraction ``1 - r`` of the mass-conserving cavitation on
+0-1 (1 everywhere under the paper's condition, which fills the gap wherever it is)."""
 FILM_SCALE_M = 500e-9
 DEFAULT_PORT = 8765
 HOST = '127.0.0.1'

@@ -97,7 +97,7 @@ NODE_CHECKS: dict[str, tuple[Callable[[Any], bool], str]] = {
     'rest_duration': (lambda v: _seconds(v) and v > 0, 'a positive number of seconds'),
     'view_field': (
         lambda v: v in VIEW_FIELDS,
-        "pressure, film or wear (what colours the live view's cup)",
+        "pressure, film, wear or fraction (what colours the live view's cup)",
     ),
     'foxglove_port': (
         lambda v: isinstance(v, int) and -1 <= v <= 65535,

@@ -324,7 +324,8 @@ def read_results(path: str | Path, fields: bool = False) -> dict[str, Any]:
     ``converged``, ``iterations``, ``step_time`` (s); from ``/mehl/wear`` (NaN for failed
     steps) ``wear_volume`` (m^3), ``annual_rate`` (mm^3/year), ``max_depth`` (m). With
     ``fields``: ``pressure``, ``contact_pressure``, ``film_thickness``, ``wear_depth``
-    (k, n_theta, n_phi) and the grid ``theta``, ``phi`` (rad).
+    (k, n_theta, n_phi) and the grid ``theta``, ``phi`` (rad); ``film_fraction`` too when the
+    run had the mass-conserving cavitation (NaN where a step has none).
     """
     from hip_mehl_ros.convert import grid_angles, pressure_fields, stamp_ns, wear_depth
 
@@ -372,8 +373,10 @@ def read_results(path: str | Path, fields: bool = False) -> dict[str, Any]:
         shape = (int(first.n_theta), int(first.n_phi))
         empty = np.full(shape, nan)
         per = [pressure_fields(grids[k]) if k in grids else None for k in stamps]
-        for name in ('pressure', 'contact_pressure', 'film_thickness'):
-            data[name] = np.stack([p[name] if p is not None else empty for p in per])
+        for name in ('pressure', 'contact_pressure', 'film_thickness', 'film_fraction'):
+            if name == 'film_fraction' and not any(p is not None and name in p for p in per):
+                continue
+            data[name] = np.stack([p[name] if p is not None and name in p else empty for p in per])
         data['wear_depth'] = np.stack([wear_depth(wear[k]) if k in wear else empty for k in stamps])
         data['theta'], data['phi'] = grid_angles(first)
     return data

@@ -130,7 +130,8 @@ def test_a_mass_conserving_level_is_played_and_recorded_under_its_condition(
     with np.load(tmp_path / 'states' / 'subject01-13x2j.npz') as z:
         assert z['cavity'].shape == (13, 13) and np.max(z['cavity']) > 0.0
     paper = run_level('subject01', Level(13, 2), max_cycles=1, tol=0.01, log=log)
-    assert records.load_record('subject01', Level(13, 2)).level.cavitation == 'reynolds'
+    paper_record = records.load_record('subject01', Level(13, 2))
+    assert paper_record is not None and paper_record.level.cavitation == 'reynolds'
     # the mass-conserving condition wears more on this grid (39.2 against 35.9)
     assert jfo.cycle_wear[0] > 1.05 * paper.cycle_wear[0]
     with pytest.raises(SystemExit, match='j at the end'):

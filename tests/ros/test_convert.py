@@ -69,6 +69,29 @@ def test_pressure_grid_round_trip_live_and_bag(result) -> None:
     )
 
 
+def test_the_film_fraction_rides_the_pressure_grid_when_there_is_one(result) -> None:
+    """Empty under the paper's condition, the mass-conserving field (single precision)
+    otherwise; rclpy's bytes read back by rosbags either way."""
+    import dataclasses
+
+    s, r = result
+    g = s.grid
+    rng = np.random.default_rng(2)
+    jfo = dataclasses.replace(r, cavity=rng.uniform(0.0, 1.0, r.pressure.shape))
+    for res, expected in ((r, None), (jfo, jfo.film_fraction)):
+        raw = serialize_message(convert.pressure_message(7, res, g.theta, g.phi, 0.0141))
+        for m in (
+            deserialize_message(raw, PressureGrid),
+            typestore().deserialize_cdr(raw, 'hip_mehl_msgs/msg/PressureGrid'),
+        ):
+            fields = convert.pressure_fields(m)
+            assert np.array_equal(fields['film_thickness'], r.film)
+            if expected is None:
+                assert 'film_fraction' not in fields
+            else:
+                assert np.allclose(fields['film_fraction'], expected, rtol=0, atol=1e-7)
+
+
 def test_a_graded_grid_carries_its_node_angles() -> None:
     s = Solver(Parameters(n_theta=9, n_phi=11, grid_grading=3.0))
     r = s.step(load=[50.0, 900.0, 100.0], omega=[0.1, 0.2, 1.5], dt=0.01)

@@ -18,3 +18,4 @@ float64[] phi                # node angles phi_j, rad (n_phi)
 float64[] pressure           # fluid pressure p, Pa
 float64[] contact_pressure   # contact pressure p_c, Pa (total pressure p_t = p + p_c)
 float64[] film_thickness     # film thickness h, m
+float32[] film_fraction      # share of the gap the fluid fills, 1 - r (-), single precision, with the mass-conserving cavitation (cavitation = jfo); empty under the paper's condition and in bags of versions without it

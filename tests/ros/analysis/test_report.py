@@ -167,3 +167,26 @@ def test_the_cycle_bars_are_the_wear_of_each_cycle(cycles_results: Path) -> None
     assert wear.size == 3
     assert wear.sum() == pytest.approx(np.nanmax(d['wear_volume']), rel=1e-9)
     assert wear[0] > wear[1] > 0  # from rest, the first cycle wears most
+
+
+def test_a_mass_conserving_run_records_and_shows_its_film_fraction(
+    graded_results: Path, tmp_path: Path
+) -> None:
+    short = make_cycle('opensim-subject01', samples_per_cycle=70).samples(slice(4))
+    bag = bags.write_input_bag(short, tmp_path / 'short')
+    overrides = {'n_theta': 13, 'n_phi': 13, 'cavitation': 'jfo'}
+    summary = replay(bag, out=tmp_path / 'jfo', overrides=overrides, progress=None)
+    assert summary.steps == 4 and summary.failed == 0
+    d = bags.read_results(tmp_path / 'jfo', fields=True)
+    f = d['film_fraction']
+    assert f.shape == (4, 13, 13) and np.all((f >= 0.0) & (f <= 1.0))
+    # complementarity in the recorded fields: a cavity only where the fluid pressure is 0
+    assert np.min(f[0]) < 0.5
+    pressurised = d['pressure'] > 1e3
+    assert np.any(pressurised) and np.min(f[pressurised]) > 1.0 - 1e-6
+    assert 'film_fraction' not in bags.read_results(graded_results, fields=True)
+    report(tmp_path / 'jfo', tmp_path / 'report')
+    report(graded_results, tmp_path / 'paper')
+    wide, _ = _png_size(tmp_path / 'report' / 'fields.png')
+    narrow, _ = _png_size(tmp_path / 'paper' / 'fields.png')
+    assert wide > 1.3 * narrow  # a third panel

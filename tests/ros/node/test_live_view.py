@@ -120,7 +120,7 @@ def test_a_node_serves_one_scene_image_and_summary_per_step_on_loopback(
     assert np.array_equal(np.frombuffer(bytes(img.data), np.uint8).reshape(11, 11, 3), expected)
 
 
-def test_the_cup_can_be_coloured_by_film_or_wear(context: Any, spinner: Any) -> None:
+def test_the_cup_can_be_coloured_by_film_wear_or_film_fraction(context: Any, spinner: Any) -> None:
     from hip_mehl_ros.node.answers import view_colour
     from hip_mehl_ros.node.live_view import FILM_SCALE_M
 
@@ -141,6 +141,7 @@ def test_the_cup_can_be_coloured_by_film_or_wear(context: Any, spinner: Any) -> 
         film = f['film_thickness']
         wear_depth = r.state.wear_depth
         total_pressure = f['pressure'] + f['contact_pressure']
+        film_fraction: Any = np.zeros(0)  # the paper's condition
 
     field = str(node.get_parameter('view_field').value)
     colour, scale = view_colour(Result, field)
@@ -148,8 +149,14 @@ def test_the_cup_can_be_coloured_by_film_or_wear(context: Any, spinner: Any) -> 
     node.set_parameters([Parameter('view_field', value='wear')])
     colour, scale = view_colour(Result, str(node.get_parameter('view_field').value))
     assert scale == pytest.approx(max(float(np.max(Result.wear_depth)), 1e-30))
+    node.set_parameters([Parameter('view_field', value='fraction')])
+    colour, scale = view_colour(Result, str(node.get_parameter('view_field').value))
+    assert scale == 1.0 and colour.shape == Result.film.shape and np.all(colour == 1.0)
+    Result.film_fraction = np.linspace(0.0, 1.0, Result.film.size).reshape(Result.film.shape)
+    colour, _ = view_colour(Result, 'fraction')
+    assert np.array_equal(colour, Result.film_fraction)
     bad = node.set_parameters([Parameter('view_field', value='colour')])[0]
-    assert not bad.successful and 'pressure, film or wear' in bad.reason
+    assert not bad.successful and 'pressure, film, wear or fraction' in bad.reason
 
 
 def test_without_asking_there_is_no_view_and_no_image(context: Any, spinner: Any) -> None:

@@ -24,7 +24,7 @@ def test_a_value_out_of_its_range_gets_the_reason() -> None:
     assert check({'max_backlog': 10, 'first_dt': 0.01}) is None
     assert check({'max_backlog': 0}) == 'max_backlog = 0: must be a positive number of samples'
     reason = check({'view_field': 'colour'})
-    assert reason is not None and 'pressure, film or wear' in reason
+    assert reason is not None and 'pressure, film, wear or fraction' in reason
     assert check({'clearance': -1.0}) is None  # a solver field: the solver checks it
 
 
