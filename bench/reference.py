@@ -4,7 +4,7 @@ and time steps, and their Richardson extrapolation.
     python -m bench.reference run [--source subject01|iso] [--levels 41x8,81x8,161x8]
                                   [--max-cycles 40] [--tol 0.01] [--times 2]
                                   [--start-from 161b2]
-    python -m bench.reference analyse [--source subject01|iso]
+    python -m bench.reference analyse [--source subject01|iso] [--cavitation reynolds|jfo]
     python -m bench.reference regimes [--source subject01|iso] [--level 81x8]
 
 ``run`` plays each level (``NxK``: N x N nodes, K backward-Euler substeps per sample, 70
@@ -23,7 +23,8 @@ carried onto its grid (:mod:`solver.transfer`), which saves the cycles of the sl
 relaxation from rest on fine grids; ``keep`` commits a level's state so that another
 checkout can go on or start from it.
 
-``analyse`` reads the records and writes ``bench/reference/<source>.json``: for n, p_max
+``analyse`` reads the records and writes ``bench/reference/<source>.json``
+(``<source>-jfo.json`` for the mass-conserving levels, ``--cavitation jfo``): for n, p_max
 and h_min (per sample), the first cycle's wear and the periodic wear, the observed orders
 in space and in time, the Richardson-extrapolated values and an error bar
 (:func:`richardson`). Space is extrapolated along the grids at the finest time step, time
@@ -412,6 +413,12 @@ def _main_args(argv: list[str] | None) -> argparse.Namespace:
     )
     a = sub.add_parser('analyse')
     a.add_argument('--source', choices=sorted(SOURCES), default='subject01')
+    a.add_argument(
+        '--cavitation',
+        choices=('reynolds', 'jfo'),
+        default='reynolds',
+        help='the levels of this condition (jfo: the NxKj levels), into <source>-jfo.json',
+    )
     k = sub.add_parser('keep', help='commit the last state of unsettled levels')
     k.add_argument('--source', choices=sorted(SOURCES), default='subject01')
     k.add_argument('--levels', required=True)
@@ -461,7 +468,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     from bench.reference_analysis import analyse
 
-    print(analyse(args.source))
+    print(analyse(args.source, args.cavitation))
     return 0
 
 

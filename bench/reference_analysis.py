@@ -54,6 +54,24 @@ in time on 81 x 81), whose time correction does not carry over to finer grids, a
 earlier backward-Euler series of marched levels. The ISO waveform's first cycle on 41, 57
 and 81 nodes and in time on 81 x 81 (backward Euler); its periodic state on the same BDF2
 levels as subject01's, beside the earlier backward-Euler series."""
+
+
+def _jfo(*levels: str) -> tuple[Level, ...]:
+    return tuple(Level.parse(f'{text}j') for text in levels)
+
+
+SERIES_JFO: dict[str, dict[str, tuple[tuple[Level, ...], tuple[Level, ...]]]] = {
+    source: {
+        'first': (_jfo('41x8', '81x8', '161x8'), _jfo('161x2', '161x4', '161x8')),
+        'periodic_euler': (_jfo('41x2', '81x2', '161x2'), _jfo('81x2', '81x4', '81x8')),
+    }
+    for source in ('subject01', 'iso')
+}
+"""The series of the mass-conserving cavitation (``cavitation='jfo'``, levels ``NxKj``),
+marched with backward Euler (a BDF2 step of it can have no answer with the film fraction in
+[0, 1]: BDF2 does not keep a content positive): the first cycle from rest as subject01's
+under the paper's condition, the periodic state on 41, 81 and 161 nodes at 2 steps per sample
+and in time on 81 x 81."""
 PER_STEP = ('p_max', 'h_min')
 
 
@@ -138,13 +156,21 @@ def _cycle(rec: Record, which: str) -> dict[str, np.ndarray]:
     return {k: np.asarray(c[k], dtype=float) for k in ('n', *PER_STEP)}
 
 
-def analyse(source: str) -> str:
-    """Write ``bench/reference/<source>.json`` from the level records; return a table."""
-    series = SERIES[source]
+def analysis_path(source: str, cavitation: str = 'reynolds') -> Any:
+    """``bench/reference/<source>.json``, ``<source>-jfo.json`` for the mass-conserving
+    cavitation."""
+    tail = '' if cavitation == 'reynolds' else f'-{cavitation}'
+    return ladder.RECORDS / f'{source}{tail}.json'
+
+
+def analyse(source: str, cavitation: str = 'reynolds') -> str:
+    """Write :func:`analysis_path` from the level records of ``cavitation``; return a
+    table."""
+    series = (SERIES if cavitation == 'reynolds' else SERIES_JFO)[source]
     levels = {lv for sp, tm in series.values() for lv in (*sp, *tm)}
     records = {lv: load_record(source, lv) for lv in levels}
     have = {lv for lv, r in records.items() if r is not None}
-    out: dict[str, Any] = {'source': source, 'levels': {}}
+    out: dict[str, Any] = {'source': source, 'cavitation': cavitation, 'levels': {}}
     for lv in sorted(have):
         r = records[lv]
         assert r is not None
@@ -156,7 +182,7 @@ def analyse(source: str) -> str:
             'periodic': r.done,
             'seconds_per_cycle': r.seconds / max(len(r.cycle_wear), 1),
         }
-    lines = [f'reference for {source} (mm^3/year; orders in h and in dt)', '']
+    lines = [f'reference for {source}, {cavitation} (mm^3/year; orders in h and in dt)', '']
     for which in series:
         SPACE, TIME = series[which]
         space = [records[lv] for lv in SPACE]
@@ -234,8 +260,7 @@ def analyse(source: str) -> str:
             f'| {"-" if t is None else "unbounded" if math.isinf(t) else f"{t:+.3f}"} '
             f'| {lv["seconds_per_cycle"]:.0f} |'
         )
-    path = ladder.RECORDS / f'{source}.json'
-    path.write_text(json.dumps(out, indent=1, allow_nan=True))
+    analysis_path(source, cavitation).write_text(json.dumps(out, indent=1, allow_nan=True))
     return '\n'.join(lines)
 
 
@@ -249,12 +274,15 @@ def reference_values(source: str = 'subject01') -> dict[str, Any]:
     return data
 
 
-def finest(source: str, which: str) -> Record:
-    """The record of the finest level that has ``which`` ('first': one whose first cycle
-    is from rest; 'periodic': a settled one), by nodes and then substeps."""
+def finest(source: str, which: str, cavitation: str = 'reynolds') -> Record:
+    """The record of the finest level of ``cavitation`` that has ``which`` ('first': one
+    whose first cycle is from rest; 'periodic': a settled one), by nodes and then
+    substeps."""
     found = []
     for path in ladder.RECORDS.glob(f'{source}-*[xb]*.json'):
         r = Record.from_json(json.loads(path.read_text()))
+        if r.level.cavitation != cavitation:
+            continue
         if r.cycle_wear and (r.from_rest if which == 'first' else r.done):
             found.append(r)
     if not found:

@@ -136,6 +136,11 @@ def test_a_mass_conserving_level_is_played_and_recorded_under_its_condition(
     assert jfo.cycle_wear[0] > 1.05 * paper.cycle_wear[0]
     with pytest.raises(SystemExit, match='j at the end'):
         Level.parse('13j2')
+    # the paper's reference never takes a mass-conserving level, however fine
+    finer = records.Record('subject01', Level.parse('21x2j'), [30.0], {}, {}, 0.0, False)
+    records.write(records.record_path('subject01', finer.level), json.dumps(finer.to_json()))
+    assert reference_analysis.finest('subject01', 'first').level == Level(13, 2)
+    assert reference_analysis.finest('subject01', 'first', 'jfo').level == finer.level
 
 
 def test_a_bdf2_level_solves_for_its_periodic_state_and_resumes_to_the_bit(
