@@ -15,7 +15,9 @@ the wear per cycle changes by less than ``--tol`` for ``--times`` cycles in a ro
 ``bench/reference/<source>-<N>x<K>.json`` (committed, small: per-cycle wear, and per sample
 of the first and the latest cycle n, p_max, h_min and the wear increment). Stop it at any
 time; the next ``run`` goes on from the last whole cycle. Progress goes to stderr.
-A BDF2 level (``NbK``) solves for its periodic state (:func:`solver.periodic.periodic`:
+A BDF2 level (``NbK``), and a backward-Euler level ``NpK`` (for the mass-conserving
+cavitation, whose BDF2 step can have no answer), solves for its periodic state
+(:func:`solver.periodic.periodic`:
 the last 3 cycles within ``--tol`` and no trend left to come beyond it, the record's
 ``tail``, :func:`solver.periodic.tail`; a level settled by a looser test goes on); with
 ``--start-from LEVEL`` a level not begun yet starts from the settled periodic state of LEVEL
@@ -90,12 +92,12 @@ def run_level(
 ) -> Record:
     """Play ``level`` on to the periodic state (``times`` changes in a row below ``tol``, or
     ``max_cycles``), resuming from disk; a record settled by a looser test goes on. A BDF2
-    level solves for it (:func:`run_periodic_level`)."""
+    level (and an ``NpK`` one) solves for it (:func:`run_periodic_level`)."""
     from solver import Parameters, Solver, SolverState, annual_wear_rate
     from solver.gait import cup_frame_inputs
     from solver.periodic import Gait, play_cycle
 
-    if level.scheme == 'bdf2':
+    if level.solved:
         return run_periodic_level(source, level, max_cycles, tol, log, start_from)
     if start_from is not None:
         msg = f'--start-from: {level.name} is a marched level; it starts from rest'
@@ -153,7 +155,7 @@ def _series(results: list[Any]) -> dict[str, list[Any]]:
 
 
 def periodic_state(source: str, level: Level) -> Any:
-    """The settled periodic state of a BDF2 level: the end of its last cycle, from
+    """The settled periodic state of a solved level (BDF2, ``NpK``): the end of its last cycle, from
     ``build/reference/`` or else from :data:`KEPT`."""
     from solver import SolverState
 
@@ -176,8 +178,11 @@ def sequenced_start(source: str, level: Level, coarse: Level) -> Any:
     from solver.solver import grid_for
     from solver.transfer import transfer
 
-    if coarse.scheme != 'bdf2' or level.scheme != 'bdf2':
-        msg = f'--start-from: {coarse.name} -> {level.name}: both levels must be BDF2 (NbK)'
+    if not coarse.solved or not level.solved:
+        msg = (
+            f'--start-from: {coarse.name} -> {level.name}: both levels must have their '
+            'periodic state solved for (NbK, NpK)'
+        )
         raise SystemExit(msg)
     state = periodic_state(source, coarse)
     return transfer(
@@ -193,11 +198,11 @@ def run_periodic_level(
     log: Any = sys.stderr,
     start_from: Level | None = None,
 ) -> Record:
-    """Solve for the periodic state of a BDF2 level (:func:`solver.periodic.periodic`, wear
-    settled to ``tol`` over 3 cycles), saving the iteration after every cycle and resuming
-    from it. A new level starts from rest, or from the periodic state of the level
-    ``start_from`` (:func:`sequenced_start`; its first cycle is then not one from rest, and
-    the record says so under ``started_from``)."""
+    """Solve for the periodic state of a BDF2 (or ``NpK``) level
+    (:func:`solver.periodic.periodic`, wear settled to ``tol`` over 3 cycles), saving the
+    iteration after every cycle and resuming from it. A new level starts from rest, or from
+    the periodic state of the level ``start_from`` (:func:`sequenced_start`; its first cycle
+    is then not one from rest, and the record says so under ``started_from``)."""
     from solver import Parameters, SolverState, annual_wear_rate
     from solver.gait import cup_frame_inputs
     from solver.periodic import Iteration, periodic, tail
@@ -398,8 +403,8 @@ def _main_args(argv: list[str] | None) -> argparse.Namespace:
         '--tol',
         type=float,
         default=None,
-        help='marched levels: change per cycle (default 0.01); BDF2 levels: the periodic '
-        'iteration tolerance (default 1e-3)',
+        help='marched levels: change per cycle (default 0.01); solved levels (NbK, NpK): the '
+        'periodic iteration tolerance (default 1e-3)',
     )
     r.add_argument('--times', type=int, default=2, help='changes in a row below --tol (default 2)')
     r.add_argument(
@@ -407,7 +412,7 @@ def _main_args(argv: list[str] | None) -> argparse.Namespace:
         type=Level.parse,
         default=None,
         metavar='LEVEL',
-        help='BDF2 levels not begun yet: start the periodic iteration from the settled '
+        help='solved levels not begun yet: start the periodic iteration from the settled '
         "periodic state of LEVEL (e.g. 161b2) carried onto the level's grid, instead of "
         'from rest',
     )
@@ -433,7 +438,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == 'run':
         for text in args.levels.split(','):
             level = Level.parse(text)
-            tol = args.tol or (1e-3 if level.scheme == 'bdf2' else 0.01)
+            tol = args.tol or (1e-3 if level.solved else 0.01)
             run_level(
                 args.source,
                 level,
@@ -455,7 +460,7 @@ def main(argv: list[str] | None = None) -> int:
         print('|---|---|---|---|---|---|')
         split = regimes(args.source, args.level)
         rec = load_record(args.source, args.level)
-        if split[1] is not None and rec is not None and args.level.scheme == 'bdf2':
+        if split[1] is not None and rec is not None and args.level.solved:
             rec.extra['regimes'] = split[1]._asdict()  # kept in the level's record
             write(record_path(args.source, args.level), json.dumps(rec.to_json()))
         for name, r in zip(('first from rest', 'periodic'), split, strict=True):

@@ -143,7 +143,7 @@ def _tail(r: Record) -> float | None:
     (:func:`solver.periodic.tail`); None for a marched level."""
     from solver.periodic import tail
 
-    return tail(r.cycle_wear, 3) if r.level.scheme == 'bdf2' else None
+    return tail(r.cycle_wear, 3) if r.level.solved else None
 
 
 def _median(orders: np.ndarray) -> float:

@@ -27,7 +27,8 @@ class Level(NamedTuple):
     scheme: str = 'euler'
     """``euler``: backward Euler, played cycle after cycle (``NxK``). ``bdf2``: BDF2, its
     periodic state solved by :func:`solver.periodic.periodic` at the tight tolerances
-    :data:`TIGHT` (``NbK``)."""
+    :data:`TIGHT` (``NbK``). ``euler-solved``: backward Euler, its periodic state solved for
+    as a BDF2 level's (``NpK``)."""
     cavitation: str = 'reynolds'
     """``Parameters.cavitation``: ``reynolds`` (the paper's (38)) or ``jfo`` (the
     mass-conserving condition; the name ends in ``j``: ``81x8j``)."""
@@ -35,7 +36,18 @@ class Level(NamedTuple):
     @property
     def name(self) -> str:
         tail = 'j' if self.cavitation == 'jfo' else ''
-        return f'{self.nodes}{"b" if self.scheme == "bdf2" else "x"}{self.substeps}{tail}'
+        return f'{self.nodes}{_LETTER[self.scheme]}{self.substeps}{tail}'
+
+    @property
+    def solved(self) -> bool:
+        """Whether the periodic state is solved for (:func:`solver.periodic.periodic`), not
+        marched to."""
+        return self.scheme != 'euler'
+
+    @property
+    def time_scheme(self) -> str:
+        """``Parameters.time_scheme`` of the level."""
+        return 'bdf2' if self.scheme == 'bdf2' else 'euler'
 
     @property
     def h(self) -> float:
@@ -51,8 +63,10 @@ class Level(NamedTuple):
             'substeps': self.substeps,
             'start': 'dry',
         }
-        if self.scheme == 'bdf2':
-            P |= {'time_scheme': 'bdf2', **TIGHT}
+        if self.solved:
+            P |= TIGHT
+        if self.time_scheme == 'bdf2':
+            P['time_scheme'] = 'bdf2'
         if self.cavitation != 'reynolds':
             P['cavitation'] = self.cavitation
         return P
@@ -63,21 +77,24 @@ class Level(NamedTuple):
         cavitation = 'reynolds'
         if t.endswith('j'):
             t, cavitation = t[:-1], 'jfo'
-        sep = 'b' if 'b' in t else 'x'
+        sep = next((c for c in 'bp' if c in t), 'x')
         try:
             n, k = (int(x) for x in t.split(sep))
         except ValueError:
             msg = (
-                'a level looks like 81x4 (nodes a side x backward-Euler substeps) or 81b2 '
-                '(BDF2 steps per sample), with a j at the end for the mass-conserving '
-                f'cavitation (81x4j), got {text!r}'
+                'a level looks like 81x4 (nodes a side x backward-Euler substeps), 81b2 '
+                '(BDF2 steps per sample) or 81p2 (backward Euler, the periodic state solved '
+                'for), with a j at the end for the mass-conserving cavitation (81x4j), got '
+                f'{text!r}'
             )
             raise SystemExit(msg) from None
         if n < 5 or k < 1:
             msg = f'level {text!r}: at least 5 nodes a side and 1 substep'
             raise SystemExit(msg)
-        return cls(n, k, 'bdf2' if sep == 'b' else 'euler', cavitation)
+        return cls(n, k, {v: k for k, v in _LETTER.items()}[sep], cavitation)
 
+
+_LETTER = {'euler': 'x', 'bdf2': 'b', 'euler-solved': 'p'}
 
 TIGHT: dict[str, Any] = {'tol_N': 1e-4, 'tol_p': 1e-6}
 """Solver tolerances of the BDF2 levels. At Table 1's (1e-2 on the load, 1e-5 on p_t) the
@@ -123,7 +140,8 @@ class Record:
             'source': self.source,
             'nodes': self.level.nodes,
             'substeps': self.level.substeps,
-            'time_scheme': self.level.scheme,
+            'time_scheme': self.level.time_scheme,
+            'scheme': self.level.scheme,
             'cavitation': self.level.cavitation,
             'parameters': self.level.parameters,
             'samples_per_cycle': SAMPLES_PER_CYCLE,
@@ -146,12 +164,12 @@ class Record:
         level = Level(
             data['nodes'],
             data['substeps'],
-            data.get('time_scheme', 'euler'),
+            data.get('scheme', data.get('time_scheme', 'euler')),
             data.get('cavitation', 'reynolds'),
         )
         wear = list(data['cycle_wear_mm3_per_year'])
         done = bool(data['periodic'])
-        if level.scheme == 'bdf2' and done:
+        if level.solved and done:
             done = settled(wear, 3, LADDER_TOL)
         return cls(
             data['source'],

@@ -143,6 +143,26 @@ def test_a_mass_conserving_level_is_played_and_recorded_under_its_condition(
     assert reference_analysis.finest('subject01', 'first', 'jfo').level == finer.level
 
 
+def test_a_solved_backward_euler_level_finds_the_marched_periodic_state(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """``NpK``: backward Euler with its periodic state solved for, here under the
+    mass-conserving condition: the state that marching settles to."""
+    log = _ladder_in(tmp_path, monkeypatch)
+    level = Level.parse('13p2j')
+    assert level == Level(13, 2, 'euler-solved', 'jfo') and level.name == '13p2j'
+    assert level.parameters['tol_N'] == records.TIGHT['tol_N']
+    assert 'time_scheme' not in level.parameters
+    solved = run_level('subject01', level, max_cycles=16, tol=1e-3, log=log)
+    data = json.loads((tmp_path / 'records' / 'subject01-13p2j.json').read_text())
+    assert data['scheme'] == 'euler-solved' and data['time_scheme'] == 'euler'
+    assert records.load_record('subject01', level).level == level  # type: ignore[union-attr]
+    marched_level = Level(13, 2, 'euler', 'jfo')
+    marched = run_level('subject01', marched_level, 30, 1e-4, log=log, times=3)
+    assert solved.done and marched.done
+    assert solved.periodic_wear == pytest.approx(marched.periodic_wear, rel=1e-3)
+
+
 def test_a_bdf2_level_solves_for_its_periodic_state_and_resumes_to_the_bit(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
