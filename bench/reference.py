@@ -16,7 +16,7 @@ the wear per cycle changes by less than ``--tol`` for ``--times`` cycles in a ro
 of the first and the latest cycle n, p_max, h_min and the wear increment). Stop it at any
 time; the next ``run`` goes on from the last whole cycle. Progress goes to stderr.
 A BDF2 level (``NbK``), and a backward-Euler level ``NpK`` (for the mass-conserving
-cavitation, whose BDF2 step can have no answer), solves for its periodic state
+cavitation, with which BDF2 stalls), solves for its periodic state
 (:func:`solver.periodic.periodic`:
 the last 3 cycles within ``--tol`` and no trend left to come beyond it, the record's
 ``tail``, :func:`solver.periodic.tail`; a level settled by a looser test goes on); with

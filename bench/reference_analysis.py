@@ -63,15 +63,16 @@ def _jfo(*levels: str) -> tuple[Level, ...]:
 SERIES_JFO: dict[str, dict[str, tuple[tuple[Level, ...], tuple[Level, ...]]]] = {
     source: {
         'first': (_jfo('41x8', '81x8', '161x8'), _jfo('161x2', '161x4', '161x8')),
-        'periodic_euler': (_jfo('41x2', '81x2', '161x2'), _jfo('81x2', '81x4', '81x8')),
+        'periodic': (_jfo('41p2', '81p2', '161p2'), _jfo('81p2', '81p4', '81p8')),
     }
     for source in ('subject01', 'iso')
 }
-"""The series of the mass-conserving cavitation (``cavitation='jfo'``, levels ``NxKj``),
-marched with backward Euler (a BDF2 step of it can have no answer with the film fraction in
-[0, 1]: BDF2 does not keep a content positive): the first cycle from rest as subject01's
-under the paper's condition, the periodic state on 41, 81 and 161 nodes at 2 steps per sample
-and in time on 81 x 81."""
+"""The series of the mass-conserving cavitation (``cavitation='jfo'``, levels ``...j``),
+with backward Euler (BDF2 does not keep a content positive: where a film drains fast its
+step asks for a content no film fraction in [0, 1] gives, and 81 x 81 with BDF2 stalls in the
+first cycle): the first cycle from rest as subject01's under the
+paper's condition (marched levels), the periodic state solved for (``NpK`` levels) on 41, 81
+and 161 nodes at 2 steps per sample and in time on 81 x 81."""
 PER_STEP = ('p_max', 'h_min')
 
 

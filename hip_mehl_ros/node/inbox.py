@@ -62,6 +62,14 @@ class Inbox:
                 return None
             return self._queue.popleft()
 
+    def poll(self) -> Pending | None:
+        """The oldest sample if one is there and the queue is released, else None (does
+        not block; None once stopped)."""
+        with self._wake:
+            if self.stopping or not (self._queue and self._released):
+                return None
+            return self._queue.popleft()
+
     def release(self) -> None:
         """Let :meth:`take` give out samples (see ``hold``)."""
         with self._wake:

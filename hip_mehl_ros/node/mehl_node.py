@@ -33,8 +33,8 @@ from rclpy.node import Node
 from hip_mehl_ros import convert
 from hip_mehl_ros.errors import HipMehlError
 from hip_mehl_ros.node import checkpoint
-from hip_mehl_ros.node.answers import Answers
-from hip_mehl_ros.node.inbox import Inbox
+from hip_mehl_ros.node.answers import Answers, Step
+from hip_mehl_ros.node.inbox import Inbox, Pending
 from hip_mehl_ros.node.pairing import Pair, StampPairing
 from hip_mehl_ros.node.parameters import (
     NODE_DEFAULTS,
@@ -44,7 +44,7 @@ from hip_mehl_ros.node.parameters import (
     unknown_parameter,
 )
 from hip_mehl_ros.node.solver_process import SolverProcess
-from hip_mehl_ros.node.stepping import Settings, Stepper, Unsolved
+from hip_mehl_ros.node.stepping import Settings, Started, Stepper, Unsolved, overlapped
 from hip_mehl_ros.topics import INPUT_DEPTH, RECORDER_NAME, TWIST_TYPE, WRENCH_TYPE, reliable
 from solver import ParameterError, Parameters, Solver
 
@@ -204,16 +204,53 @@ class MehlNode(Node):
         self._answer_error(ns, error, time.perf_counter())
 
     def _work(self) -> None:
-        while (item := self._inbox.take()) is not None:
-            lag = time.monotonic() - item.arrived
-            self.last_lag = lag
-            try:
-                with self._step_lock:
-                    self.process(item.wrench, item.twist, lag=lag)
-            except Exception as exc:  # a bug must not stop the node: answer and go on
-                ns = convert.stamp_ns(item.wrench.header.stamp)
-                self.get_logger().error(traceback.format_exc())
-                self._answer_error(ns, f'internal error: {type(exc).__name__}: {exc}', 0.0)
+        """Solve the queue in order. With the solver in a process of its own, the next
+        queued sample is handed to it before the last answer is published
+        (:func:`~hip_mehl_ros.node.stepping.overlapped`): its solve and that publishing run
+        at once."""
+        poll = self._inbox.poll if isinstance(self.solver, SolverProcess) else lambda: None
+        overlapped(self._inbox.take, poll, self._begin, self._end, self._publish)
+
+    def _begin(self, item: Pending) -> tuple[Pending, Started | Unsolved | Exception]:
+        """Begin the step of ``item`` (:meth:`Stepper.begin`), holding the step lock until
+        :meth:`_end`; a bug is kept as the exception, answered by :meth:`_publish`."""
+        lag = time.monotonic() - item.arrived
+        self.last_lag = lag
+        self._step_lock.acquire()
+        try:
+            started = self._stream.begin(
+                item.wrench, item.twist, self._settings(), lag, self.backlog
+            )
+        except Exception as exc:
+            return item, exc
+        return item, started
+
+    def _end(
+        self, begun: tuple[Pending, Started | Unsolved | Exception]
+    ) -> tuple[Pending, float, Step | Unsolved | Exception]:
+        """Take the answer of a step begun by :meth:`_begin` and release the step lock."""
+        item, started = begun
+        try:
+            if isinstance(started, Started):
+                return item, started.lag, self._stream.end(started, self._settings())
+            return item, 0.0, started
+        except Exception as exc:
+            return item, 0.0, exc
+        finally:
+            self._step_lock.release()
+
+    def _publish(self, done: tuple[Pending, float, Step | Unsolved | Exception]) -> None:
+        """Publish an answer of :meth:`_end`; a bug must not stop the node: it is logged and
+        answered as an internal error."""
+        item, lag, step = done
+        ns = convert.stamp_ns(item.wrench.header.stamp)
+        try:
+            if isinstance(step, Exception):
+                raise step
+            self._answer(ns, step, lag)
+        except Exception as exc:
+            self.get_logger().error(traceback.format_exc())
+            self._answer_error(ns, f'internal error: {type(exc).__name__}: {exc}', 0.0)
 
     # --- checkpoint ------------------------------------------------------------------
 
@@ -311,10 +348,16 @@ class MehlNode(Node):
         )
 
     def process(self, wrench: Any, twist: Any, lag: float = 0.0) -> None:
-        """Solve the step of one paired sample and publish its answers (the worker's job;
-        ``lag`` is the time the sample waited, s)."""
+        """Solve the step of one paired sample and publish its answers, one after the other
+        (``lag`` is the time the sample waited, s); the worker overlaps them (:meth:`_work`)."""
         ns = convert.stamp_ns(wrench.header.stamp)
-        step = self._stream.solve(wrench, twist, self._settings(), lag, self.backlog)
+        with self._step_lock:
+            step = self._stream.solve(wrench, twist, self._settings(), lag, self.backlog)
+        self._answer(ns, step, lag)
+
+    def _answer(self, ns: int, step: Step | Unsolved, lag: float) -> None:
+        """Publish the answer of the sample at ``ns`` (solved, or not), with what follows a
+        step: the warnings, the views, the checkpoint."""
         if isinstance(step, Unsolved):
             self._answer_error(ns, step.error, step.start, step.N_ref, step.omega, step.dt)
             return

@@ -13,7 +13,10 @@ child that dies (killed, out of memory) costs the sample in progress, answered w
 error, and nothing else: a new child is started from the state before that sample.
 
 Each request is ``(operation, argument)`` on a :func:`multiprocessing.Pipe`; each reply is
-``('ok', value)`` or ``('error', exception)``. The parent side is not thread-safe: the node
+``('ok', value)`` or ``('error', exception)``. A step can be sent (:meth:`SolverProcess.submit`)
+and its answer taken later (:meth:`SolverProcess.collect`), so that the parent does other
+work, the publishing of the last answer, while the child solves; one step at a time is in
+flight, and nothing else is asked while it is. The parent side is not thread-safe: the node
 calls it from its worker thread, and changes parameters under the node's step lock.
 """
 
@@ -113,6 +116,9 @@ class SolverProcess:
         self.restarts = 0
         """Children started again after one died during a step."""
         self._closed = False
+        self._in_flight = False
+        self._sent: tuple[str, Any] | None = None
+        """A reply known when the step was sent (the child was gone), else None."""
         self._ring = predictor.Ring()
         """The buffers the copy of the cycle predictor's memory grows in."""
         self._state: SolverState = self._start()
@@ -164,7 +170,8 @@ class SolverProcess:
         return f'the solver process ended (exit code {self._proc.exitcode}) during {op!r}'
 
     def step(self, **inputs: Any) -> StepResult:
-        """:meth:`solver.Solver.step` in the child (same arguments, same result).
+        """:meth:`solver.Solver.step` in the child (same arguments, same result):
+        :meth:`submit` and :meth:`collect`.
 
         Raises
         ------
@@ -175,7 +182,36 @@ class SolverProcess:
             The child ended during the step (killed, or crashed); a new child continues
             from the state before the step.
         """
-        status, value = self._call('step', inputs)
+        self.submit(**inputs)
+        return self.collect()
+
+    def submit(self, **inputs: Any) -> None:
+        """Send a step to the child and return at once; :meth:`collect` takes its answer.
+
+        Raises
+        ------
+        HipMehlError
+            A step is in flight already.
+        """
+        if self._in_flight:
+            msg = 'a step is in flight: collect its answer before the next'
+            raise HipMehlError(msg)
+        self._in_flight = True
+        try:
+            self._conn.send(('step', inputs))
+            self._sent = None
+        except OSError:  # a broken pipe: the child is gone; collect says so
+            self._proc.join(5.0)
+            self._sent = (ENDED, None)
+
+    def collect(self) -> StepResult:
+        """The answer of the step :meth:`submit` sent (waits for it); raises as
+        :meth:`step`."""
+        if not self._in_flight:
+            msg = 'no step in flight'
+            raise HipMehlError(msg)
+        status, value = self._reply() if self._sent is None else self._sent
+        self._in_flight = False
         if status == ENDED:
             msg = self._ended('step')
             self.restarts += 1
@@ -192,6 +228,9 @@ class SolverProcess:
         return result  # type: ignore[no-any-return]
 
     def _checked(self, op: str, arg: Any) -> None:
+        if self._in_flight:
+            msg = f'{op!r} while a step is in flight'
+            raise HipMehlError(msg)
         status, value = self._call(op, arg)
         if status == ENDED:
             raise HipMehlError(self._ended(op))

@@ -1,5 +1,8 @@
 """One sample solved: what the node keeps about the stream it answers (the last stamp, the
-steps, the wear projections, the pace) and how a paired sample becomes a solver step.
+steps, the wear projections, the pace) and how a paired sample becomes a solver step,
+begun (:meth:`Stepper.begin`: checked and handed to the solver) and ended
+(:meth:`Stepper.end`: its answer taken), so that a solver in a process of its own can solve
+one sample while the node publishes the one before (:func:`overlapped`).
 
 :class:`Stepper` has no ROS in it but the messages it reads; the node publishes what it
 returns (:class:`~hip_mehl_ros.node.answers.Step`) or the :class:`Unsolved` it raises.
@@ -9,7 +12,8 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any, NamedTuple
+from collections.abc import Callable
+from typing import Any, NamedTuple, TypeVar
 
 import numpy as np
 
@@ -47,6 +51,58 @@ class Unsolved(NamedTuple):
     """``time.perf_counter()`` when the attempt began."""
 
 
+Item = TypeVar('Item')
+Begun = TypeVar('Begun')
+Done = TypeVar('Done')
+
+
+def overlapped(
+    take: Callable[[], Item | None],
+    poll: Callable[[], Item | None],
+    begin: Callable[[Item], Begun],
+    end: Callable[[Begun], Done],
+    publish: Callable[[Done], None],
+) -> None:
+    """Work through a queue with one item in flight while the last one is published:
+    ``take`` the next item (blocks; None: stop), ``begin`` it, ``end`` it (wait for its
+    answer), then, before ``publish`` ing that answer, ``begin`` the item ``poll`` finds
+    queued (None: the queue is empty), so that its solve runs while the answer before it
+    goes out. The order of beginnings, ends and publications is the queue's."""
+    begun: Begun | None = None
+    while True:
+        if begun is None:
+            item = take()
+            if item is None:
+                return
+            begun = begin(item)
+        done = end(begun)
+        nxt = poll()
+        begun = None if nxt is None else begin(nxt)
+        publish(done)
+
+
+class Started(NamedTuple):
+    """A sample whose step the solver has (or is to be given, see :meth:`Stepper.begin`)."""
+
+    ns: int
+    N_ref: Any
+    """(3,) the load in the cup frame, N."""
+    omega: Any
+    dt: float
+    gap: float
+    """s since the last solved sample."""
+    dropout: bool
+    start: float
+    """``time.perf_counter()`` when the attempt began."""
+    lag: float
+    backlog: int
+
+    @property
+    def inputs(self) -> dict[str, Any]:
+        """The solver's ``step`` arguments."""
+        return {'load': self.N_ref, 'omega': self.omega, 'dt': self.dt, 'after_gap': self.dropout}
+
+
 class Stepper:
     """The stream so far, and the step of the next sample.
 
@@ -72,8 +128,16 @@ class Stepper:
         ``backlog``: samples still queued behind it): its :class:`Step`, or
         :class:`Unsolved` when the sample is refused
         (:func:`~hip_mehl_ros.node.inputs.cup_frame`, a stamp out of order) or the solver
-        failed (then the
-        stream's state is as it was)."""
+        failed (then the stream's state is as it was). :meth:`begin` and :meth:`end`."""
+        started = self.begin(wrench, twist, s, lag, backlog)
+        return started if isinstance(started, Unsolved) else self.end(started, s)
+
+    def begin(
+        self, wrench: Any, twist: Any, s: Settings, lag: float, backlog: int
+    ) -> Started | Unsolved:
+        """Check the sample and hand its step to the solver (``submit``, when the solver
+        has it: then it solves while the caller does other work); :meth:`end` takes the
+        answer. :class:`Unsolved` when the sample is refused."""
         ns = convert.stamp_ns(wrench.header.stamp)
         P: Parameters = self.solver.parameters
         start = time.perf_counter()
@@ -82,9 +146,31 @@ class Stepper:
         try:
             N_ref, omega = cup_frame(wrench, twist, s.input_frame, s.max_load, P)
             check_order(ns, self.last_ns)
-            result = self.solver.step(load=N_ref, omega=omega, dt=dt, after_gap=dropout)
         except (HipMehlError, SolverError) as exc:
             return Unsolved(f'{type(exc).__name__}: {exc}', N_ref, omega, dt, start)
+        started = Started(ns, N_ref, omega, dt, gap, dropout, start, lag, backlog)
+        if hasattr(self.solver, 'submit'):
+            self.solver.submit(**started.inputs)
+        return started
+
+    def end(self, started: Started, s: Settings) -> Step | Unsolved:
+        """The answer of the step :meth:`begin` started: its :class:`Step`, or
+        :class:`Unsolved` when the solver failed (the stream's state is then as it was)."""
+        try:
+            if hasattr(self.solver, 'collect'):
+                result = self.solver.collect()
+            else:
+                result = self.solver.step(**started.inputs)
+        except (HipMehlError, SolverError) as exc:
+            u = started
+            return Unsolved(f'{type(exc).__name__}: {exc}', u.N_ref, u.omega, u.dt, u.start)
+        ns, omega, dt, gap, dropout = (
+            started.ns,
+            started.omega,
+            started.dt,
+            started.gap,
+            started.dropout,
+        )
         self.last_ns = ns
         self.steps += 1
         note = 'converged'
@@ -94,7 +180,7 @@ class Stepper:
                 f'dropout, so this step took dt = first_dt = {s.first_dt:g} s and the wear of '
                 'the gap is not counted'
             )
-        elapsed = time.perf_counter() - start
+        elapsed = time.perf_counter() - started.start
         rtf = self.pace.update(elapsed, gap)
         annual = self.wear.update(ns / 1e9, result.wear_volume, s.cycle_period)
         walking = self.walking.update(
@@ -107,8 +193,8 @@ class Stepper:
         )
         rests = self.walking.activity.rests
         return Step(
-            ns, result, N_ref, omega, dt, elapsed, annual, walking, rests, dropout, note, lag,
-            rtf, backlog,
+            ns, result, started.N_ref, omega, dt, elapsed, annual, walking, rests, dropout,
+            note, started.lag, rtf, started.backlog,
         )  # fmt: skip
 
     def resume(self, cp: checkpoint.Checkpoint, path: Any) -> None:

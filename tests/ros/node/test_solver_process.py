@@ -83,6 +83,22 @@ def test_with_the_cycle_predictor_the_memory_comes_back_by_its_new_entries() -> 
         child.close()
 
 
+def test_a_step_sent_ahead_is_collected_later_and_nothing_else_goes_meanwhile(
+    child: SolverProcess,
+) -> None:
+    here = Solver(P)
+    child.submit(**_inputs(0))
+    with pytest.raises(HipMehlError, match='in flight'):
+        child.submit(**_inputs(1))
+    with pytest.raises(HipMehlError, match="'restore' while a step is in flight"):
+        child.restore(here.state)
+    r = child.collect()
+    assert np.array_equal(r.pressure, here.step(**_inputs(0)).pressure)
+    _same(child.state, here.state)
+    with pytest.raises(HipMehlError, match='no step in flight'):
+        child.collect()
+
+
 def test_a_parameter_change_reaches_the_child(child: SolverProcess) -> None:
     here = Solver(P)
     for s in (child, here):

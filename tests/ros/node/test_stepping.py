@@ -72,3 +72,50 @@ def test_a_checkpoint_goes_on_the_stream_and_one_of_other_parameters_is_refused(
     other = Stepper(Solver(Parameters(n_theta=11, n_phi=11, substeps=2, clearance=9e-5)))
     with pytest.raises(HipMehlError, match=r'cp.npz: written with other solver parameters: '):
         other.resume(cp, 'cp.npz')
+
+
+def test_overlapped_begins_the_next_item_before_it_publishes_the_last() -> None:
+    from hip_mehl_ros.node.stepping import overlapped
+
+    queue = [1, 2, 3]
+    events: list[str] = []
+
+    def take() -> int | None:
+        return queue.pop(0) if queue else None
+
+    def poll() -> int | None:
+        return queue.pop(0) if queue else None
+
+    def begin(k: int) -> int:
+        events.append(f'begin {k}')
+        return k
+
+    def end(k: int) -> int:
+        events.append(f'end {k}')
+        return k
+
+    overlapped(take, poll, begin, end, lambda k: events.append(f'publish {k}'))
+    assert events == [
+        'begin 1', 'end 1', 'begin 2', 'publish 1', 'end 2', 'begin 3', 'publish 2', 'end 3',
+        'publish 3',
+    ]  # fmt: skip
+    # nothing queued behind an item: it is published before the next is waited for
+    queue[:] = [4]
+    events.clear()
+    overlapped(take, lambda: None, begin, end, lambda k: events.append(f'publish {k}'))
+    assert events == ['begin 4', 'end 4', 'publish 4']
+
+
+def test_a_begun_step_ends_as_a_whole_one() -> None:
+    """Begun and ended apart (the solver may solve in between), a step is the step."""
+    a, b = Stepper(Solver(P)), Stepper(Solver(P))
+    for ns in (1_000_000_000, 1_020_000_000):
+        whole = a.solve(*_sample(ns), SETTINGS, lag=0.0, backlog=0)
+        started = b.begin(*_sample(ns), SETTINGS, lag=0.0, backlog=0)
+        assert not isinstance(started, Unsolved)
+        apart = b.end(started, SETTINGS)
+        assert isinstance(whole, Step) and isinstance(apart, Step)
+        assert np.array_equal(whole.result.pressure, apart.result.pressure)
+    refused = b.begin(*_sample(1_010_000_000), SETTINGS, lag=0.0, backlog=0)
+    assert isinstance(refused, Unsolved) and 'HipMehlError' in refused.error
+    assert b.last_ns == 1_020_000_000 and b.steps == 2
