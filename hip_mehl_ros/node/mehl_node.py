@@ -9,7 +9,9 @@ carries the solver parameters as JSON.
 
 The subscription callbacks only pair the samples (:mod:`~hip_mehl_ros.node.pairing`) and
 queue them (:mod:`~hip_mehl_ros.node.inbox`); a worker thread solves them in stamp order and
-publishes the answers (:mod:`~hip_mehl_ros.node.answers`). So the executor keeps taking
+publishes the answers (:mod:`~hip_mehl_ros.node.answers`); with the solver in a process of
+its own it hands the next queued sample to the solver before it publishes the last answer,
+so that the two run at once. So the executor keeps taking
 messages off the middleware while a step runs: a solver slower than the input stream builds
 a backlog in the node (reported on ``/diagnostics`` as ``backlog`` and ``lag_s``, and
 logged), instead of overflowing the subscriptions' keep-last queues, where samples would be
