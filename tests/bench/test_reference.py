@@ -117,9 +117,7 @@ def test_a_coarse_level_regenerates_from_nothing_and_by_resuming(
 def test_a_mass_conserving_level_is_played_and_recorded_under_its_condition(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    monkeypatch.setattr(records, 'RECORDS', tmp_path / 'records')
-    monkeypatch.setattr(reference, 'CHECKPOINTS', tmp_path / 'states')
-    log = (tmp_path / 'log.txt').open('w')
+    log = _ladder_in(tmp_path, monkeypatch)
     level = Level.parse('13x2j')
     assert level == Level(13, 2, 'euler', 'jfo') and level.name == '13x2j'
     jfo = run_level('subject01', level, max_cycles=1, tol=0.01, log=log)
