@@ -157,7 +157,10 @@ def unknowns(state: SolverState) -> Array:
 
 def with_unknowns(state: SolverState, z: Array, P: Parameters) -> SolverState:
     """``state`` with the fields of :data:`MIXED` taken from ``z`` (of :func:`unknowns`),
-    projected onto what a state can hold: p >= 0 and rho h >= rho_0 Delta_b."""
+    projected onto what a state can hold: p >= 0 and, under the paper's cavitation
+    condition, rho h >= rho_0 Delta_b (the film is never thinner than the contact's). Under
+    the mass-conserving one the content rho h (1 - r) of a cavity is far less, and is kept
+    as mixed (positive): a floor would put fluid into the cavity at every mixed cycle."""
     out: dict[str, Any] = {}
     i = 0
     for name in MIXED:
@@ -167,7 +170,9 @@ def with_unknowns(state: SolverState, z: Array, P: Parameters) -> SolverState:
         if name == 'pressure':
             v = np.maximum(v, 0.0)
         elif name.startswith('rho_h'):
-            v = np.maximum(np.exp(v), P.rho_0 * P.boundary_layer)
+            v = np.exp(v)
+            if P.cavitation == 'reynolds':
+                v = np.maximum(v, P.rho_0 * P.boundary_layer)
         out[name] = v
     return replace(state, **out)
 
@@ -176,9 +181,15 @@ def metric(state: SolverState, P: Parameters) -> Array:
     """What the mixing minimises and the residual measures, flat: log rho h at every node,
     so that a relative change of the thin film in the loaded zone, where the wear is made,
     weighs as much as one of the thick film far from it; and n scaled by c / Delta_b, the
-    relative change of the film at the boundary layer that a unit of n makes."""
+    relative change of the film at the boundary layer that a unit of n makes. Under the
+    mass-conserving condition a content below that of a film of Delta_b (a cavity) counts
+    as that film's: the nearly empty nodes of a cavity, whose content changes by factors
+    from cycle to cycle, would otherwise decide the mixing."""
+    content = state.rho_h
+    if P.cavitation != 'reynolds':
+        content = np.maximum(content, P.rho_0 * P.boundary_layer)
     return np.concatenate(
-        [np.log(state.rho_h).ravel(), P.clearance / P.boundary_layer * state.eccentricity]
+        [np.log(content).ravel(), P.clearance / P.boundary_layer * state.eccentricity]
     )
 
 
