@@ -124,3 +124,31 @@ def test_bad_settings_are_refused_by_name(changes: dict[str, float], match: str)
     P = Parameters(n_theta=13, n_phi=13)
     with pytest.raises(ParameterError, match=match):
         periodic(P, _gait(P), **changes)  # type: ignore[arg-type]
+
+
+def test_a_mixed_cavity_keeps_its_content_and_does_not_decide_the_metric() -> None:
+    """Under the mass-conserving condition a cavity's content rho h (1 - r) is far below a
+    film of Delta_b: the mixing's projection keeps it (a floor would add fluid at every
+    mixed cycle), and the metric counts it as that film's; the paper's condition keeps its
+    floor."""
+    from solver.periodic import metric, unknowns, with_unknowns
+
+    P = Parameters(n_theta=13, n_phi=13, cavitation='jfo')
+    N, W, dt = cup_frame_inputs(P)
+    s = Solver(P)
+    for k in range(3):
+        s.step(load=N[k], omega=W[k], dt=dt)
+    state = s.state
+    floor = P.rho_0 * P.boundary_layer
+    deep = state.rho_h < floor
+    assert np.any(deep)  # a cavity holding less than a film of Delta_b, from the first samples
+    mixed = with_unknowns(state, unknowns(state), P)
+    assert np.allclose(mixed.rho_h, state.rho_h, rtol=1e-12, atol=0.0)
+    # halving the contents there does not move the metric
+    from dataclasses import replace
+
+    emptier = replace(state, rho_h=np.where(deep, 0.5 * state.rho_h, state.rho_h))
+    assert np.array_equal(metric(state, P), metric(emptier, P))
+    paper = Parameters(n_theta=13, n_phi=13)
+    low = with_unknowns(state, unknowns(state), paper)
+    assert np.min(low.rho_h) == pytest.approx(floor)
