@@ -60,25 +60,29 @@ def _jfo(*levels: str) -> tuple[Level, ...]:
     return tuple(Level.parse(f'{text}j') for text in levels)
 
 
+_JFO_PERIODIC = (_jfo('41p2', '81p2', '161p2'), _jfo('81p2', '81p4', '81p8'))
+_JFO_MARCHED = (_jfo('41x2', '81x2', '161x2'), _jfo('81x2', '81x4', '81x8'))
 SERIES_JFO: dict[str, dict[str, tuple[tuple[Level, ...], tuple[Level, ...]]]] = {
     'subject01': {
         'first': (_jfo('41x8', '81x8', '161x8'), _jfo('161x2', '161x4', '161x8')),
-        'periodic_euler': (_jfo('41x2', '81x2', '161x2'), _jfo('81x2', '81x4', '81x8')),
+        'periodic': _JFO_PERIODIC,
+        'periodic_euler': _JFO_MARCHED,
     },
     'iso': {
         'first': (_jfo('41x8', '57x8', '81x8'), _jfo('81x2', '81x4', '81x8')),
-        'periodic_euler': (_jfo('41x2', '81x2', '161x2'), _jfo('81x2', '81x4', '81x8')),
+        'periodic': _JFO_PERIODIC,
+        'periodic_euler': _JFO_MARCHED,
     },
 }
 """The series of the mass-conserving cavitation (``cavitation='jfo'``, levels ``...j``), all
-marched with backward Euler. BDF2 does not keep a content positive (where a film drains
-fast its step asks for a content that no film fraction in [0, 1] gives) and 81 x 81 with it
-stalls in the first cycle; the periodic iteration's mixing (``NpK``) settles 41 x 41 but
-wanders on 81 x 81 (its residual stayed at 0.24 for six cycles while the wear moved by 10 %).
-The first cycle from rest as under the paper's condition (for the ISO waveform
-on 41, 57 and 81 nodes, as its reference: on 161 x 161 at 8 steps a sample one of its steps
-found no descent at a residual of 1.8e-8); the periodic state on 41, 81 and 161 nodes at 2
-steps a sample and in time on 81 x 81."""
+with backward Euler: BDF2 does not keep a content positive (where a film drains fast its
+step asks for a content that no film fraction in [0, 1] gives) and 81 x 81 with it stalls
+in the first cycle. The first cycle from rest as under the paper's condition (for the ISO
+waveform on 41, 57 and 81 nodes, as its reference: on 161 x 161 at 8 steps a sample one of
+its steps found no descent at a residual of 1.8e-8); the periodic state on 41, 81 and 161
+nodes at 2 steps a sample and in time on 81 x 81, solved for (``NpK``) and, beside it,
+marched (``NxK``, whose test of 0.3 % a cycle twice stops them with about 0.5 % still to
+come)."""
 PER_STEP = ('p_max', 'h_min')
 
 
