@@ -31,9 +31,18 @@ from solver.state import SolverState
 
 Array = NDArray[np.float64]
 
-FIELDS = ('pressure', 'pressure_rate', 'rho_h', 'wear_depth', 'rho_h_before', 'wear_rate')
-"""The (n_theta, n_phi) fields of :class:`SolverState`; the rest of the state (n, its rate
-and level before, the last sample, the step counters) does not depend on the grid."""
+FIELDS = (
+    'pressure',
+    'pressure_rate',
+    'rho_h',
+    'wear_depth',
+    'rho_h_before',
+    'wear_rate',
+    'cavity',
+)
+"""The (n_theta, n_phi) fields of :class:`SolverState` (``cavity`` under the
+mass-conserving condition only); the rest of the state (n, its rate and level before, the
+last sample, the step counters) does not depend on the grid."""
 
 
 def interpolate(F: Array, source: Grid, target: Grid) -> Array:
@@ -86,6 +95,8 @@ def transfer(state: SolverState, source: Grid, target: Grid) -> SolverState:
             out[name] = np.exp(interpolate(np.log(F), source, target))
         elif name == 'pressure':
             out[name] = np.maximum(interpolate(F, source, target), 0.0)
+        elif name == 'cavity':
+            out[name] = np.clip(interpolate(F, source, target), 0.0, 1.0)
         else:
             out[name] = interpolate(F, source, target)
     moved = replace(state, **out)

@@ -98,3 +98,20 @@ def test_a_start_from_a_coarser_periodic_state_settles_on_the_same_wear_in_fewer
     assert next(k for k, e in enumerate(error(sequenced)) if e <= 1e-2) < next(
         k for k, e in enumerate(error(from_rest)) if e <= 1e-2
     )
+
+
+def test_a_mass_conserving_state_carries_its_cavity_onto_the_finer_grid() -> None:
+    coarse = Parameters(n_theta=13, n_phi=13, cavitation='jfo')
+    fine = Parameters(n_theta=17, n_phi=17, cavitation='jfo')
+    N, W, dt = cup_frame_inputs(coarse)
+    s = Solver(coarse)
+    for k in range(3):
+        s.step(load=N[k], omega=W[k], dt=dt)
+    assert np.max(s.state.cavity) > 0.1
+    moved = transfer(s.state, s.grid, grid_for(fine))
+    assert moved.cavity.shape == (17, 17)
+    assert np.all((moved.cavity >= 0.0) & (moved.cavity <= 1.0)) and np.max(moved.cavity) > 0.1
+    t = Solver(fine)
+    t.restore(moved)
+    r = t.step(load=N[3], omega=W[3], dt=dt)
+    assert r.converged and r.film_fraction.shape == (17, 17)
