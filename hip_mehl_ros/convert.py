@@ -105,9 +105,10 @@ def sample_from_messages(wrench: Any, twist: Any, frame: str = HIP_FRAME) -> Sam
     return Sample(stamp_ns(wrench.header.stamp), force, omega)
 
 
-def floats(values: Array) -> array.array:
-    """float64 array -> ``array.array('d')`` for a float64[] field."""
-    return array.array('d', np.ascontiguousarray(values, dtype=np.float64).tobytes())
+def floats(values: Array, typecode: str = 'd') -> array.array:
+    """Array -> ``array.array('d')`` for a float64[] field (``typecode='f'``: float32[])."""
+    dtype = np.float32 if typecode == 'f' else np.float64
+    return array.array(typecode, np.ascontiguousarray(values, dtype=dtype).tobytes())
 
 
 def field_array(values: Any, shape: tuple[int, int] | None = None) -> Array:
@@ -193,7 +194,7 @@ def pressure_message(ns: int, r: StepResult, theta: Array, phi: Array, cup_radiu
     m.pressure = floats(r.pressure)
     m.contact_pressure = floats(r.contact_pressure)
     m.film_thickness = floats(r.film)
-    m.film_fraction = array.array('f', np.asarray(r.film_fraction, dtype=np.float32).tobytes())
+    m.film_fraction = floats(r.film_fraction, 'f')
     return m
 
 

@@ -373,10 +373,12 @@ def read_results(path: str | Path, fields: bool = False) -> dict[str, Any]:
         shape = (int(first.n_theta), int(first.n_phi))
         empty = np.full(shape, nan)
         per = [pressure_fields(grids[k]) if k in grids else None for k in stamps]
-        for name in ('pressure', 'contact_pressure', 'film_thickness', 'film_fraction'):
-            if name == 'film_fraction' and not any(p is not None and name in p for p in per):
-                continue
-            data[name] = np.stack([p[name] if p is not None and name in p else empty for p in per])
+        for name in ('pressure', 'contact_pressure', 'film_thickness'):
+            data[name] = np.stack([p[name] if p is not None else empty for p in per])
+        if any(p is not None and 'film_fraction' in p for p in per):
+            data['film_fraction'] = np.stack(
+                [p.get('film_fraction', empty) if p is not None else empty for p in per]
+            )
         data['wear_depth'] = np.stack([wear_depth(wear[k]) if k in wear else empty for k in stamps])
         data['theta'], data['phi'] = grid_angles(first)
     return data
