@@ -229,27 +229,27 @@ class MehlNode(Node):
 
     def _end(
         self, begun: tuple[Pending, Started | Unsolved | Exception]
-    ) -> tuple[Pending, float, Step | Unsolved | Exception]:
+    ) -> tuple[Pending, Step | Unsolved | Exception]:
         """Take the answer of a step begun by :meth:`_begin` and release the step lock."""
         item, started = begun
         try:
             if isinstance(started, Started):
-                return item, started.lag, self._stream.end(started, self._settings())
-            return item, 0.0, started
+                return item, self._stream.end(started, self._settings())
+            return item, started
         except Exception as exc:
-            return item, 0.0, exc
+            return item, exc
         finally:
             self._step_lock.release()
 
-    def _publish(self, done: tuple[Pending, float, Step | Unsolved | Exception]) -> None:
+    def _publish(self, done: tuple[Pending, Step | Unsolved | Exception]) -> None:
         """Publish an answer of :meth:`_end`; a bug must not stop the node: it is logged and
         answered as an internal error."""
-        item, lag, step = done
+        item, step = done
         ns = convert.stamp_ns(item.wrench.header.stamp)
         try:
             if isinstance(step, Exception):
                 raise step
-            self._answer(ns, step, lag)
+            self._answer(ns, step)
         except Exception as exc:
             self.get_logger().error(traceback.format_exc())
             self._answer_error(ns, f'internal error: {type(exc).__name__}: {exc}', 0.0)
@@ -355,9 +355,9 @@ class MehlNode(Node):
         ns = convert.stamp_ns(wrench.header.stamp)
         with self._step_lock:
             step = self._stream.solve(wrench, twist, self._settings(), lag, self.backlog)
-        self._answer(ns, step, lag)
+        self._answer(ns, step)
 
-    def _answer(self, ns: int, step: Step | Unsolved, lag: float) -> None:
+    def _answer(self, ns: int, step: Step | Unsolved) -> None:
         """Publish the answer of the sample at ``ns`` (solved, or not), with what follows a
         step: the warnings, the views, the checkpoint."""
         if isinstance(step, Unsolved):
@@ -380,6 +380,7 @@ class MehlNode(Node):
             self._answers.views(step, self.live_view, view)
         except Exception as exc:
             self.get_logger().error(f'sample at {ns} ns: live view not sent ({exc})')
+        lag = step.lag
         if lag > BEHIND_WARNING_S and time.monotonic() - self._warned_at > WARNING_INTERVAL_S:
             self._warned_at = time.monotonic()
             self.get_logger().warning(

@@ -162,15 +162,9 @@ class Stepper:
             else:
                 result = self.solver.step(**started.inputs)
         except (HipMehlError, SolverError) as exc:
-            u = started
-            return Unsolved(f'{type(exc).__name__}: {exc}', u.N_ref, u.omega, u.dt, u.start)
-        ns, omega, dt, gap, dropout = (
-            started.ns,
-            started.omega,
-            started.dt,
-            started.gap,
-            started.dropout,
-        )
+            error = f'{type(exc).__name__}: {exc}'
+            return Unsolved(error, started.N_ref, started.omega, started.dt, started.start)
+        ns, N_ref, omega, dt, gap, dropout, start, lag, backlog = started
         self.last_ns = ns
         self.steps += 1
         note = 'converged'
@@ -180,7 +174,7 @@ class Stepper:
                 f'dropout, so this step took dt = first_dt = {s.first_dt:g} s and the wear of '
                 'the gap is not counted'
             )
-        elapsed = time.perf_counter() - started.start
+        elapsed = time.perf_counter() - start
         rtf = self.pace.update(elapsed, gap)
         annual = self.wear.update(ns / 1e9, result.wear_volume, s.cycle_period)
         walking = self.walking.update(
@@ -193,8 +187,8 @@ class Stepper:
         )
         rests = self.walking.activity.rests
         return Step(
-            ns, result, started.N_ref, omega, dt, elapsed, annual, walking, rests, dropout,
-            note, started.lag, rtf, started.backlog,
+            ns, result, N_ref, omega, dt, elapsed, annual, walking, rests, dropout, note, lag,
+            rtf, backlog,
         )  # fmt: skip
 
     def resume(self, cp: checkpoint.Checkpoint, path: Any) -> None:

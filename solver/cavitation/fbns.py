@@ -60,7 +60,6 @@ class Reduction(NamedTuple):
     one ``z`` (the pressure where ``db >= da``, the cavity fraction elsewhere: the larger
     partial is at least ``1 - 1/sqrt(2)``, so nothing is divided by zero). All (n,)."""
 
-    keep_p: NDArray[np.bool_]
     S_p: Array
     a_p: Array
     S_r: Array
@@ -83,7 +82,7 @@ def reduction(phi: Array, da: Array, db: Array, p_scale: float) -> Reduction:
     a_p = np.where(keep_p, zero, -p_scale * phi / safe_a)
     S_r = np.where(keep_p, -da / p_scale / safe_b, one)
     a_r = np.where(keep_p, -phi / safe_b, zero)
-    return Reduction(keep_p, S_p, a_p, S_r, a_r)
+    return Reduction(S_p, a_p, S_r, a_r)
 
 
 @dataclass
