@@ -2,7 +2,8 @@
 (:mod:`bench.reference`) and its time per sample.
 
     python -m bench.precision [--settings 21,31,41,61,41s4,41g3,61g3s2,100r]
-                              [--max-cycles 30] [--out build/precision] [--rescore]
+                              [--max-cycles 30] [--walk 10] [--out build/precision]
+                              [--rescore]
 
 A setting is ``N[gR][sK][tTOL][nTOL][b][c][T][r]``: N x N nodes, graded ``R`` into the
 loaded band (``Parameters.grid_grading``; uniform without ``g``), ``K`` substeps per sample
@@ -17,7 +18,13 @@ nested one). ``100r`` is the paper's setting.
 
 Each setting plays subject01 at 70 samples per cycle from rest (``start='dry'``): the first
 cycle; then its periodic state is solved for (:func:`solver.periodic.periodic`, at most
-``--max-cycles``) and one periodic cycle played from it, timed. For both it reports the largest
+``--max-cycles``), ``--walk`` cycles are marched on from it, and one more cycle is played,
+timed: the periodic state of a walk that has gone on for a while, as a live node meets it.
+(The solved state is settled to 3e-3 in the wear; a slower drift left in it is no error worth
+the name, but the cycle predictor starts each step from the cycle before, and on 41 x 41 it
+takes about six cycles of walking before its starts, and so its updates per sample, settle:
+2.69 updates a sample in the first cycle from the solved state, 2.47 from the sixth on.)
+For both it reports the largest
 relative error over the cycle of n and p_max and of h_min, the relative error of the cycle's
 wear, the median and p95 wall time per sample of the periodic cycle, and the resident memory
 after each cycle (each setting in a fresh process, one core; times on a shared machine:
@@ -138,12 +145,14 @@ class Cycle(NamedTuple):
     """mm^3/year, eq. (44)."""
     seconds: np.ndarray
     """(70,) wall time per sample, s."""
+    updates: np.ndarray = np.zeros(0)
+    """(70,) Newton updates per sample (empty in records from before they were kept)."""
 
 
 def _play(s: Any, N: np.ndarray, W: np.ndarray, dt: float) -> Cycle:
     from solver import annual_wear_rate
 
-    n, p, h, dV, sec = [], [], [], 0.0, []
+    n, p, h, dV, sec, its = [], [], [], 0.0, [], []
     for k in range(SAMPLES):
         t0 = time.perf_counter()
         r = s.step(load=N[k], omega=W[k], dt=dt)
@@ -151,14 +160,20 @@ def _play(s: Any, N: np.ndarray, W: np.ndarray, dt: float) -> Cycle:
         n.append(r.eccentricity)
         p.append(r.p_max)
         h.append(r.h_min)
+        its.append(r.iterations)
         dV += r.wear_volume_increment
-    return Cycle(np.array(n), np.array(p), np.array(h), annual_wear_rate(dV), np.array(sec))
+    return Cycle(
+        np.array(n), np.array(p), np.array(h), annual_wear_rate(dV), np.array(sec), np.array(its)
+    )
 
 
-def measure(setting: Setting, max_cycles: int, log: Any = sys.stderr) -> dict[str, Any]:
+def measure(
+    setting: Setting, max_cycles: int, walk: int = 0, log: Any = sys.stderr
+) -> dict[str, Any]:
     """Play ``setting`` from rest, solve for its periodic state
-    (:func:`solver.periodic.periodic`, tolerance 3e-3) and play one timed periodic cycle
-    from it; its cycles and timings."""
+    (:func:`solver.periodic.periodic`, tolerance 3e-3), march ``walk`` cycles on from it
+    (with the warm-up's algorithm) and play one timed periodic cycle; its cycles and
+    timings."""
     from solver import Solver
     from solver.gait import cup_frame_inputs
     from solver.periodic import Gait, periodic
@@ -177,32 +192,41 @@ def measure(setting: Setting, max_cycles: int, log: Any = sys.stderr) -> dict[st
         max_cycles=max_cycles,
         after_cycle=lambda it, _: rss.append(rss_mb()),
     )
-    s.restore(found.state)
+    state = found.state
+    if walk > 0:
+        walker = Solver(warm)
+        walker.restore(state)
+        for _ in range(walk):
+            _play(walker, N, W, dt)
+        state = walker.state
+    s.restore(state)
     last = _play(s, N, W, dt)
     rss.append(rss_mb())
     print(
-        f'{setting.name}: {found.played} + 1 cycles, wear {first.wear:.3g} ... {last.wear:.3g}',
+        f'{setting.name}: {found.played} + {walk} + 1 cycles, '
+        f'wear {first.wear:.3g} ... {last.wear:.3g}',
         file=log,
         flush=True,
     )
     return {
         'first': first,
         'periodic': last,
-        'cycles': found.played + 1,
+        'cycles': found.played + walk + 1,
+        'walked': walk,
         'settled': found.converged,
         'rss_mb': rss,
         'peak_rss_mb': peak_rss_mb(),
     }
 
 
-def measure_alone(setting: Setting, max_cycles: int) -> dict[str, Any]:
+def measure_alone(setting: Setting, max_cycles: int, walk: int = 0) -> dict[str, Any]:
     """:func:`measure` in a fresh process of its own (times and memory of one setting,
     nothing left over from the one before)."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
     with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context('spawn')) as pool:
-        return pool.submit(measure, setting, max_cycles).result()
+        return pool.submit(measure, setting, max_cycles, walk).result()
 
 
 def errors(c: Cycle, ref: dict[str, Any]) -> dict[str, float]:
@@ -225,6 +249,7 @@ def _cycle_json(c: Cycle) -> dict[str, Any]:
         'h_min': c.h_min.tolist(),
         'wear': c.wear,
         'seconds': c.seconds.tolist(),
+        'updates': c.updates.tolist(),
     }
 
 
@@ -235,6 +260,7 @@ def _cycle_from_json(d: dict[str, Any]) -> Cycle:
         np.asarray(d['h_min']),
         float(d['wear']),
         np.asarray(d['seconds']),
+        np.asarray(d.get('updates', []), dtype=float),
     )
 
 
@@ -251,6 +277,8 @@ def _row(st: Setting, m: dict[str, Any], ref: dict[str, Any]) -> dict[str, Any]:
         'wear_periodic': m['periodic'].wear,
         'median_ms': float(np.median(sec)),
         'p95_ms': float(np.percentile(sec, 95)),
+        'updates_per_sample': float(np.mean(u)) if (u := m['periodic'].updates).size else None,
+        'walked': m.get('walked', 0),
         'median_ms_first': float(np.median(m['first'].seconds * 1e3)),
         'rss_mb': m.get('rss_mb', []),
         'peak_rss_mb': m.get('peak_rss_mb', float('nan')),
@@ -267,8 +295,13 @@ def _line(r: dict[str, Any]) -> str:
         f'| {f["h_min"]:.1e} / {q["h_min"]:.1e} '
         f'| {f["wear"]:.1%} / {q["wear"]:.1%} ({r["wear_first"]:.3g} / '
         f'{r["wear_periodic"]:.3g}) | {r["median_ms_first"]:.1f} | {r["median_ms"]:.1f} '
-        f'| {r["p95_ms"]:.1f} | {_rss_text(r)} |'
+        f'| {r["p95_ms"]:.1f} | {_updates_text(r)} | {_rss_text(r)} |'
     )
+
+
+def _updates_text(r: dict[str, Any]) -> str:
+    u = r.get('updates_per_sample')
+    return '-' if u is None else f'{u:.2f}'
 
 
 def _rss_text(r: dict[str, Any]) -> str:
@@ -324,6 +357,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument('--settings', default='21,31,41,61,41s4,41g3,61g3s2,100r')
     p.add_argument('--max-cycles', type=int, default=30)
+    p.add_argument(
+        '--walk',
+        type=int,
+        default=10,
+        help='cycles marched on from the solved periodic state before the timed one',
+    )
     p.add_argument('--out', type=Path, default=Path('build/precision'))
     p.add_argument('--rescore', action='store_true', help='score --out/precision.json again')
     a = p.parse_args(argv)
@@ -332,9 +371,10 @@ def main(argv: list[str] | None = None) -> int:
     print(
         '| setting | cycles | n first / periodic | p_max first / periodic | '
         'h_min first / periodic | wear first / periodic (mm^3/year) | median ms first | '
-        'median ms periodic | p95 ms periodic | RSS MB first -> last cycle (peak) |'
+        'median ms periodic | p95 ms periodic | updates per sample periodic | '
+        'RSS MB first -> last cycle (peak) |'
     )
-    print('|---|---|---|---|---|---|---|---|---|---|')
+    print('|---|---|---|---|---|---|---|---|---|---|---|')
     rows = []
     if a.rescore:
         old = json.loads((a.out / 'precision.json').read_text())['rows']
@@ -342,6 +382,7 @@ def main(argv: list[str] | None = None) -> int:
             m = {w: _cycle_from_json(r['raw'][w]) for w in ('first', 'periodic')}
             m.update(
                 cycles=r['cycles'],
+                walked=r.get('walked', 0),
                 settled=r['settled'],
                 rss_mb=r.get('rss_mb', []),
                 peak_rss_mb=r.get('peak_rss_mb', float('nan')),
@@ -350,7 +391,7 @@ def main(argv: list[str] | None = None) -> int:
             print(_line(rows[-1]), flush=True)
     else:
         for st in (Setting.parse(x) for x in a.settings.split(',')):
-            rows.append(_row(st, measure_alone(st, a.max_cycles), ref))
+            rows.append(_row(st, measure_alone(st, a.max_cycles, a.walk), ref))
             print(_line(rows[-1]), flush=True)
     a.out.mkdir(parents=True, exist_ok=True)
     (a.out / 'precision.json').write_text(

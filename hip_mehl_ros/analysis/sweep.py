@@ -257,10 +257,12 @@ def run_sweep(
 
 
 def write_table(rows: list[dict[str, Any]], path: Path, swept: tuple[str, ...]) -> None:
-    """The results table as Parquet (pyarrow): :data:`COLUMNS`, then the swept parameters."""
+    """The results table as Parquet (pyarrow): :data:`COLUMNS`, then the swept parameters
+    (a column of strings for a parameter swept over names, of floats otherwise)."""
     import pyarrow as pa
     import pyarrow.parquet as pq
 
+    named = {k for k in swept if any(isinstance(r.get(k), str) for r in rows)}
     schema = pa.schema(
         [
             ('case', pa.string()),
@@ -280,7 +282,7 @@ def write_table(rows: list[dict[str, Any]], path: Path, swept: tuple[str, ...]) 
             ('wall_time', pa.float64()),
             ('profile_rate', pa.float64()),
             ('run_in_table', pa.string()),
-            *[(k, pa.float64()) for k in swept],
+            *[(k, pa.string() if k in named else pa.float64()) for k in swept],
         ]
     )
     table = pa.Table.from_pylist([{k: r.get(k) for k in schema.names} for r in rows], schema=schema)

@@ -40,7 +40,9 @@ class Case:
     key: str
     bag: str
     parameters: dict[str, Any]
-    swept: dict[str, float]
+    swept: dict[str, float | str]
+    """The swept parameters' values: numbers as floats, names (e.g. ``cavitation``) as
+    they are."""
     cycles: int | str
     periodic_tol: float
     max_cycles: int
@@ -98,6 +100,8 @@ def load_spec(path: str | Path) -> Spec:
     for k, v in grid.items():
         if not isinstance(v, list) or not v:
             _fail(path, f'[grid] {k} = {v!r}: must be a non-empty list of values')
+        if len({isinstance(x, str) for x in v}) > 1:
+            _fail(path, f'[grid] {k} = {v!r}: all numbers or all names, not both')
     points = [dict(zip(grid, combo, strict=True)) for combo in itertools.product(*grid.values())]
     if lhs:
         n, seed = lhs.get('samples', 0), lhs.get('seed', 0)
@@ -147,7 +151,7 @@ def load_spec(path: str | Path) -> Spec:
                     key,
                     str(b),
                     full,
-                    {k: float(v) for k, v in point.items()},
+                    {k: v if isinstance(v, str) else float(v) for k, v in point.items()},
                     cycles,
                     tol,
                     most,

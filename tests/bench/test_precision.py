@@ -43,3 +43,16 @@ def test_errors_are_the_largest_relative_errors_over_the_cycle() -> None:
     e = errors(Cycle(n2, p2, h, 21.0, np.zeros(70)), ref)
     assert e['p_max'] == pytest.approx(0.03) and e['n'] == pytest.approx(0.01)
     assert e['wear'] == pytest.approx(0.05) and e['h_min'] == 0.0
+
+
+def test_a_cycle_keeps_its_updates_through_the_record() -> None:
+    from bench.precision import _cycle_from_json, _cycle_json
+
+    rng = np.random.default_rng(5)
+    c = Cycle(rng.random((70, 3)), rng.random(70), rng.random(70), 2.8, rng.random(70))
+    c = c._replace(updates=rng.integers(1, 9, 70).astype(float))
+    back = _cycle_from_json(_cycle_json(c))
+    assert np.array_equal(back.updates, c.updates) and np.array_equal(back.seconds, c.seconds)
+    older = _cycle_json(c)
+    del older['updates']  # a record from before the updates were kept
+    assert _cycle_from_json(older).updates.size == 0

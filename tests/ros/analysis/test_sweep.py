@@ -90,6 +90,11 @@ def test_a_case_whose_worker_is_killed_is_retried(
         (('subject01-1cycle', 'no-such-bag'), 'bags: .*no-such-bag.* is not a rosbag2 directory'),
         (('clearance = [80e-6, 120e-6]', 'clearance = []'), r'\[grid\] clearance = \[\]'),
         (('cycles = 1', 'cycles = 0'), 'cycles = 0: a number >= 1 or "periodic"'),
+        (
+            ('clearance = [80e-6, 120e-6]', 'cavitation = ["jfo", 1]'),
+            r'\[grid\] cavitation = .*: all numbers or all names, not both',
+        ),
+        (('clearance = [80e-6, 120e-6]', 'cavitation = ["elrod"]'), "cavitation.*'elrod'"),
     ],
 )
 def test_bad_specs_are_named_and_exit_2(
@@ -120,6 +125,22 @@ def test_the_sweep_report_plots_each_swept_parameter(spec_file: Path) -> None:
     assert 'clearance.png' in (spec.out / 'report' / 'index.html').read_text()
 
 
+def test_a_sweep_over_names_keeps_them_in_its_table_and_report(tmp_path: Path) -> None:
+    f = tmp_path / 'cavitation.toml'
+    f.write_text(SPEC.replace('clearance = [80e-6, 120e-6]', 'cavitation = ["reynolds", "jfo"]'))
+    spec = load_spec(f)
+    assert [c.swept for c in spec.cases] == [{'cavitation': 'reynolds'}, {'cavitation': 'jfo'}]
+    rows = run_sweep(spec, workers=1, processes=False, progress=None)
+    assert [r['status'] for r in rows] == ['ok', 'ok'], [r['error'] for r in rows]
+    table = read_table(spec.out / 'results.parquet')
+    assert [r['cavitation'] for r in table] == ['reynolds', 'jfo']
+    assert [json.loads(r['parameters'])['cavitation'] for r in table] == ['reynolds', 'jfo']
+    # each case ran under its own condition: the mass-conserving one wears otherwise
+    assert table[0]['annual_rate'] != pytest.approx(table[1]['annual_rate'], rel=1e-3)
+    assert main(['report', str(spec.out)]) == 0
+    assert (spec.out / 'report' / 'cavitation.png').stat().st_size > 10_000
+
+
 def test_a_sweep_computes_each_cases_run_in_table_and_profile_rate(tmp_path: Path) -> None:
     f = tmp_path / 'run-in.toml'
     f.write_text(
@@ -142,3 +163,9 @@ def test_a_sweep_computes_each_cases_run_in_table_and_profile_rate(tmp_path: Pat
     f.write_text(SPEC + '[run_in]\nrests = [-1]\n')
     with pytest.raises(HipMehlError, match=r'\[run_in\] rests = \[-1\]'):
         load_spec(f)
+
+
+@pytest.mark.parametrize('spec', sorted((ROOT / 'sweeps').glob('*.toml')), ids=lambda p: p.stem)
+def test_the_example_specs_are_valid(spec: Path) -> None:
+    loaded = load_spec(spec)
+    assert loaded.cases and all(c.swept for c in loaded.cases)
