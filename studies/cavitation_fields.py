@@ -9,8 +9,7 @@ with ``cavitation='reynolds'`` and with ``'jfo'``, prints the wear of every cycl
 (mm^3/year) and, at the sample of the last cycle where the paper's condition has its
 highest total pressure, the film and the pressures of both; and draws them: total pressure,
 film thickness (the contact zone outlined) and, for the mass-conserving condition, the
-film fraction 1 - r. About 6 minutes on this machine (the mass-conserving step factorises
-the bordered system of p, r and n at every update).
+film fraction 1 - r.
 """
 
 from __future__ import annotations
