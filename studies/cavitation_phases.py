@@ -20,8 +20,8 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-SOURCES = {'subject01': 'opensim-subject01', 'iso': 'iso14242'}
-SAMPLES = 70
+from bench.reference_records import SAMPLES_PER_CYCLE as SAMPLES
+from bench.reference_records import SOURCES
 
 
 class Sample(NamedTuple):
