@@ -58,9 +58,10 @@ STALL_S = 10.0
 """s without a new answer, after the source ended with nothing queued, that end the run."""
 
 
-def _send(rate: float, count: int, started: Any, result: Any) -> None:
+def _send(rate: float, count: int, matched: Any, go: Any, result: Any) -> None:
     """The stream's source, in a process of its own (as ``hip-mehl bridge`` is): publish
-    ``count`` subject01 samples at ``rate`` Hz once the node and the recorder listen."""
+    ``count`` subject01 samples at ``rate`` Hz once the node and the recorder listen (this
+    side sees both subscribe, sets ``matched``, and starts at ``go``)."""
     import rclpy
     from geometry_msgs.msg import TwistStamped, WrenchStamped
     from rclpy.duration import Duration
@@ -82,8 +83,10 @@ def _send(rate: float, count: int, started: Any, result: Any) -> None:
             result.put(-1)
             return
         time.sleep(0.02)
-    time.sleep(0.5)
-    started.set()
+    matched.set()
+    if not go.wait(60.0):
+        result.put(-1)
+        return
     t0 = time.monotonic()
     for k in range(count):
         i = k % cycle.time.size
@@ -101,6 +104,37 @@ def _send(rate: float, count: int, started: Any, result: Any) -> None:
     result.put(time.monotonic() - t0)
     node.destroy_node()
     rclpy.try_shutdown(context=context)
+
+
+MATCH_TIMEOUT_S = 60.0
+"""s for the source, the node and the recorder to match each other's inputs."""
+
+
+def _wait_until_matched(executor: Any, node: Any, recorder: Any, source: Any, matched: Any) -> None:
+    """Spin until the source sees the node and the recorder subscribe (``matched``) and
+    both see the source publish on each input topic: discovery runs both ways, and a
+    sample published before a subscriber has matched its publisher is lost to it."""
+    from hip_mehl_ros.topics import TWIST_TOPIC, WRENCH_TOPIC
+
+    inputs = (WRENCH_TOPIC, TWIST_TOPIC)
+    end = time.monotonic() + MATCH_TIMEOUT_S
+    while True:
+        executor.spin_once(timeout_sec=0.02)
+        if not source.is_alive():
+            msg = 'the source process ended before it started the stream'
+            raise RuntimeError(msg)
+        if matched.is_set():
+            counts = recorder.publisher_counts()
+            subs = [s for s in node.subscriptions if s.topic_name in inputs]
+            if (
+                all(counts[t] >= 1 for t in inputs)
+                and len(subs) == len(inputs)
+                and all(s.get_publisher_count() >= 1 for s in subs)
+            ):
+                return
+        if time.monotonic() > end:
+            msg = f'the source, the node and the recorder did not match in {MATCH_TIMEOUT_S:g} s'
+            raise RuntimeError(msg)
 
 
 def run(
@@ -149,14 +183,11 @@ def run(
         recorder = RecorderProcess(out, 1000, {})
         nodes.insert(0, recorder)
         node.wait_for_subscribers(executor, 30.0)
-        started, result = ctx.Event(), ctx.Queue()
-        source = ctx.Process(target=_send, args=(rate, count, started, result))
+        matched, go, result = ctx.Event(), ctx.Event(), ctx.Queue()
+        source = ctx.Process(target=_send, args=(rate, count, matched, go, result))
         source.start()
-        while not started.is_set():
-            executor.spin_once(timeout_sec=0.02)
-            if not source.is_alive():
-                msg = 'the source process ended before it started the stream'
-                raise RuntimeError(msg)
+        _wait_until_matched(executor, node, recorder, source, matched)
+        go.set()
         start = time.monotonic()
         rss, solver_rss, backlog, lag = [], [], [], []
         solver_pid = getattr(node.solver, 'pid', None)

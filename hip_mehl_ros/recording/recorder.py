@@ -92,13 +92,36 @@ class Recorder(Node):
         self._last_ns = 0
         self._custom = dict(custom_data or {})
         self._conns = {}
+        self._writes: dict[str, Any] = {}
+        self._subs_by_topic: dict[str, Any] = {}
         self._chunk_closed = time.monotonic()
         self.create_timer(CHUNK_SECONDS, self._flush)
         for topic, (kind, qos) in topics.items():
             self._conns[topic] = self._writer.add_connection(topic, kind, typestore=self._store)
-            self.create_subscription(
-                message_class(kind), topic, self._callback(topic, kind), qos, raw=True
+            self._writes[topic] = self._callback(topic, kind)
+            self._subs_by_topic[topic] = self.create_subscription(
+                message_class(kind), topic, self._writes[topic], qos, raw=True
             )
+
+    def publisher_counts(self) -> dict[str, int]:
+        """Publishers matched by each recorded topic's subscription, {topic: count}: a
+        sample a source publishes before its topic counts here may not be recorded."""
+        return {topic: sub.get_publisher_count() for topic, sub in self._subs_by_topic.items()}
+
+    def take_pending(self) -> int:
+        """Take and write every message still held by a subscription, bypassing the
+        executor; returns how many there were. Before a close: an executor that missed a
+        message's event would otherwise leave it unread, and out of the bag."""
+        taken = 0
+        for topic, sub in self._subs_by_topic.items():
+            while True:
+                with sub.handle:
+                    got = sub.handle.take_message(sub.msg_type, sub.raw)
+                if got is None:
+                    break
+                self._writes[topic](got[0])
+                taken += 1
+        return taken
 
     def _callback(self, topic: str, kind: str) -> Any:
         conn = self._conns[topic]

@@ -35,6 +35,7 @@ def _record(
     depth: int,
     custom: dict[str, str],
     commands: Any,
+    replies: Any,
     ready: Any,
     done: Any,
     parent: int,
@@ -71,6 +72,8 @@ def _record(
                     break
                 if cmd[0] == 'custom':
                     recorder.set_custom_data(cmd[1], cmd[2])
+                elif cmd[0] == 'publishers':
+                    replies.put(recorder.publisher_counts())
                 else:
                     stop = True
             stop = stop or os.getppid() != parent  # the parent is gone (killed)
@@ -82,6 +85,12 @@ def _record(
             if seen != total:
                 total, quiet_since = seen, now
             if stopping and now - quiet_since >= QUIET_S:
+                late = recorder.take_pending()
+                if late:
+                    recorder.get_logger().warning(
+                        f'{late} messages were received but not delivered by the executor; '
+                        'taken and recorded before the bag closed'
+                    )
                 break
     finally:
         recorder.close()
@@ -98,6 +107,7 @@ class RecorderProcess:
         self.path = Path(path)
         ctx = mp.get_context('spawn')
         self._commands = ctx.Queue()
+        self._replies = ctx.Queue()
         self._done = ctx.Queue()
         ready = ctx.Event()
         self._proc = ctx.Process(
@@ -107,6 +117,7 @@ class RecorderProcess:
                 depth,
                 dict(custom_data),
                 self._commands,
+                self._replies,
                 ready,
                 self._done,
                 os.getpid(),
@@ -128,6 +139,22 @@ class RecorderProcess:
     def set_custom_data(self, key: str, value: str) -> None:
         """Store ``key: value`` in the bag's metadata (written when it closes)."""
         self._commands.put(('custom', key, value))
+
+    def publisher_counts(self, timeout: float = 10.0) -> dict[str, int]:
+        """Publishers matched by the recording process's subscription of each topic,
+        {topic: count}. Discovery runs both ways: a source that sees the recorder subscribe
+        can publish before the recorder has matched it, and such samples are not recorded;
+        a source that waits until its topics count here loses none."""
+        if self._closed or not self._proc.is_alive():
+            msg = f'{self.path}: the recording process is not running'
+            raise HipMehlError(msg)
+        self._commands.put(('publishers',))
+        try:
+            counts: dict[str, int] = self._replies.get(timeout=timeout)
+        except queue.Empty:
+            msg = f'{self.path}: the recording process did not answer within {timeout:g} s'
+            raise HipMehlError(msg) from None
+        return counts
 
     def close(self, timeout: float = 60.0) -> None:
         """Stop after the messages in flight and close the bag (idempotent)."""

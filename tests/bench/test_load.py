@@ -5,12 +5,30 @@ from __future__ import annotations
 from pathlib import Path
 
 from bench.load import run
+from hip_mehl_ros.recording import bags
+from hip_mehl_ros.topics import TWIST_TOPIC, WRENCH_TOPIC
+
+
+def _missing_inputs(out: Path, count: int, rate: float) -> dict[str, list[int]]:
+    """The sample indices of a run's stream absent from its recording, per input topic."""
+    missing = {}
+    for topic in (WRENCH_TOPIC, TWIST_TOPIC):
+        ks = {
+            round(
+                (m['header']['stamp']['sec'] * 10**9 + m['header']['stamp']['nanosec'] - 1e9)
+                * rate
+                / 1e9
+            )
+            for _, m in bags.echo(out, topic, arrays=False)
+        }
+        missing[topic] = sorted(set(range(count)) - ks)
+    return missing
 
 
 def test_a_1khz_stream_is_recorded_whole_and_answered_sample_by_sample(tmp_path: Path) -> None:
     r = run(rate=1000.0, seconds=1.0, grid=9, max_backlog=100_000, out=tmp_path / 'rec')
     assert r.published == 1000
-    assert r.recorded_inputs == 1000  # every input is in the recording
+    assert r.recorded_inputs == 1000, _missing_inputs(tmp_path / 'rec', 1000, 1000.0)
     assert r.answered == 1000  # every sample has its answer, after the stream stopped
     # solved, or (rarely, under this load) answered as unpaired: nothing is refused else
     assert r.refused == r.unpaired and r.solved >= 950
@@ -20,5 +38,6 @@ def test_a_1khz_stream_is_recorded_whole_and_answered_sample_by_sample(tmp_path:
 
 def test_past_max_backlog_the_excess_is_refused_and_still_recorded(tmp_path: Path) -> None:
     r = run(rate=1000.0, seconds=0.5, grid=9, max_backlog=20, out=tmp_path / 'rec')
-    assert r.recorded_inputs == 500 and r.answered == 500
+    assert r.recorded_inputs == 500, _missing_inputs(tmp_path / 'rec', 500, 1000.0)
+    assert r.answered == 500
     assert r.refused - r.unpaired > 0  # the excess past max_backlog
