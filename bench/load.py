@@ -13,6 +13,12 @@ stops the node catches up, or answers the samples past ``--max-backlog`` with an
 once. It reports, every second, the node's resident memory, backlog and lag, and at the end
 the counts: samples published, inputs recorded, answers (solved and refused). The run is
 bounded in count and time and stops by itself.
+
+DDS matches each publisher and subscriber pair on its own schedule, and a volatile
+subscriber that matches late never gets what came before. So the stream starts only once
+the node and the recorder have matched the source both ways, and the source publishes
+transient-local to a recorder that subscribes its inputs so: the recording has every sample
+of the stream whatever the order of the matches.
 """
 
 from __future__ import annotations
@@ -68,15 +74,15 @@ def _send(rate: float, count: int, matched: Any, go: Any, result: Any) -> None:
     from rclpy.signals import SignalHandlerOptions
 
     from hip_mehl_ros import convert
-    from hip_mehl_ros.topics import reliable
+    from hip_mehl_ros.topics import durable
     from solver.gait import make_cycle
 
     cycle = make_cycle('opensim-subject01', samples_per_cycle=70)
     context = rclpy.Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node('load_source', context=context)
-    wrench = node.create_publisher(WrenchStamped, '/hip/wrench', reliable(1000))
-    twist = node.create_publisher(TwistStamped, '/hip/twist', reliable(1000))
+    wrench = node.create_publisher(WrenchStamped, '/hip/wrench', durable(1000))
+    twist = node.create_publisher(TwistStamped, '/hip/twist', durable(1000))
     end = time.monotonic() + 60.0
     while min(wrench.get_subscription_count(), twist.get_subscription_count()) < 2:
         if time.monotonic() > end:
@@ -180,7 +186,7 @@ def run(
         nodes.append(node)
         executor = live_executor(context)
         executor.add_node(node)
-        recorder = RecorderProcess(out, 1000, {})
+        recorder = RecorderProcess(out, 1000, {}, durable_inputs=True)
         nodes.insert(0, recorder)
         node.wait_for_subscribers(executor, 30.0)
         matched, go, result = ctx.Event(), ctx.Event(), ctx.Queue()

@@ -46,13 +46,19 @@ def reliable(depth: int) -> Any:
     )
 
 
-def latched() -> Any:
-    """Reliable, transient-local depth 1: late subscribers get the last message."""
+def durable(depth: int) -> Any:
+    """Reliable, transient-local, keep-last ``depth``: a subscriber that matches the
+    publisher late still gets the last ``depth`` messages (both ends must be durable)."""
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
     return QoSProfile(
-        depth=1,
+        depth=depth,
         reliability=ReliabilityPolicy.RELIABLE,
         history=HistoryPolicy.KEEP_LAST,
         durability=DurabilityPolicy.TRANSIENT_LOCAL,
     )
+
+
+def latched() -> Any:
+    """Reliable, transient-local depth 1: late subscribers get the last message."""
+    return durable(1)

@@ -27,6 +27,7 @@ from hip_mehl_ros.topics import (
     TWIST_TYPE,
     WRENCH_TOPIC,
     WRENCH_TYPE,
+    durable,
     latched,
     reliable,
 )
@@ -35,9 +36,13 @@ from hip_mehl_ros.typestore import typestore
 HEADERLESS = {'std_msgs/msg/String'}
 
 
-def recorded_topics(depth: int) -> dict[str, tuple[str, QoSProfile]]:
-    """Everything a run records: the two input topics and every output of the node."""
-    inputs = reliable(max(depth, INPUT_DEPTH))
+def recorded_topics(depth: int, durable_inputs: bool = False) -> dict[str, tuple[str, QoSProfile]]:
+    """Everything a run records: the two input topics and every output of the node.
+
+    With ``durable_inputs`` the inputs are subscribed transient-local: only a durable
+    source matches them, and its samples published before the match are recorded too."""
+    depth_in = max(depth, INPUT_DEPTH)
+    inputs = durable(depth_in) if durable_inputs else reliable(depth_in)
     topics = {WRENCH_TOPIC: (WRENCH_TYPE, inputs), TWIST_TOPIC: (TWIST_TYPE, inputs)}
     for topic, kind in OUTPUT_TOPICS.items():
         topics[topic] = (kind, latched() if topic == CONFIG_TOPIC else reliable(depth))

@@ -39,6 +39,7 @@ def _record(
     ready: Any,
     done: Any,
     parent: int,
+    durable_inputs: bool,
 ) -> None:
     """The recording process: record until told to stop (or the parent is gone), then
     until the messages in flight are in, and close the bag."""
@@ -55,7 +56,9 @@ def _record(
 
     context = rclpy.Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
-    recorder = Recorder(path, recorded_topics(depth), context=context, custom_data=custom)
+    recorder = Recorder(
+        path, recorded_topics(depth, durable_inputs), context=context, custom_data=custom
+    )
     executor = live_executor(context)
     executor.add_node(recorder)
     ready.set()
@@ -100,10 +103,17 @@ def _record(
 
 
 class RecorderProcess:
-    """Record every topic of a run (:func:`~hip_mehl_ros.recording.recorder.recorded_topics`) into
-    ``path`` from a child process; ``close`` returns when the bag is closed."""
+    """Record every topic of a run (:func:`~hip_mehl_ros.recording.recorder.recorded_topics`,
+    with ``durable_inputs``) into ``path`` from a child process; ``close`` returns when the
+    bag is closed."""
 
-    def __init__(self, path: str | Path, depth: int, custom_data: dict[str, str]) -> None:
+    def __init__(
+        self,
+        path: str | Path,
+        depth: int,
+        custom_data: dict[str, str],
+        durable_inputs: bool = False,
+    ) -> None:
         self.path = Path(path)
         ctx = mp.get_context('spawn')
         self._commands = ctx.Queue()
@@ -121,6 +131,7 @@ class RecorderProcess:
                 ready,
                 self._done,
                 os.getpid(),
+                durable_inputs,
             ),
             name='hip_mehl-recorder',
             daemon=False,

@@ -16,7 +16,7 @@ from hip_mehl_ros.errors import HipMehlError
 from hip_mehl_ros.recording import bags
 from hip_mehl_ros.recording.recorder import Recorder, recorded_topics
 from hip_mehl_ros.recording.recorder_process import RecorderProcess
-from hip_mehl_ros.topics import TWIST_TOPIC, WRENCH_TOPIC, reliable
+from hip_mehl_ros.topics import TWIST_TOPIC, WRENCH_TOPIC, durable, reliable
 
 
 def _until_matched(recorder: RecorderProcess, topics: tuple[str, ...], timeout: float) -> None:
@@ -89,5 +89,34 @@ def test_messages_no_executor_delivered_are_taken_before_the_bag_closes(
     finally:
         node.destroy_node()
         recorder.destroy_node()
+    stamps = [m['header']['stamp']['nanosec'] for _, m in bags.echo(tmp_path / 'rec', WRENCH_TOPIC)]
+    assert stamps == [k * 10_000_000 for k in range(20)]
+
+
+def test_durable_inputs_are_recorded_from_a_source_that_published_before_the_recorder_began(
+    context: Any, tmp_path: Path
+) -> None:
+    from geometry_msgs.msg import WrenchStamped
+
+    node = rclpy.create_node('recorder_source', context=context)
+    try:
+        wrench = node.create_publisher(WrenchStamped, WRENCH_TOPIC, durable(100))
+        for k in range(20):  # nobody listens yet
+            w, _ = convert.input_messages(
+                convert.Sample(k * 10_000_000, np.array([0.0, 1000.0, 0.0]), np.zeros(3))
+            )
+            wrench.publish(w)
+        recorder = RecorderProcess(tmp_path / 'rec', 100, {}, durable_inputs=True)
+        try:
+            _until_matched(recorder, (WRENCH_TOPIC,), 30.0)
+            end = time.monotonic() + 30.0
+            while wrench.get_subscription_count() < 1:
+                assert time.monotonic() < end, 'no match'
+                time.sleep(0.02)
+            assert wrench.wait_for_all_acked(rclpy.duration.Duration(seconds=10))
+        finally:
+            recorder.close()
+    finally:
+        node.destroy_node()
     stamps = [m['header']['stamp']['nanosec'] for _, m in bags.echo(tmp_path / 'rec', WRENCH_TOPIC)]
     assert stamps == [k * 10_000_000 for k in range(20)]
