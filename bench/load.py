@@ -234,6 +234,7 @@ def run(
         for _ in range(20):  # the last answers out to the recorder
             executor.spin_once(timeout_sec=0.05)
         recorder.close()
+        executor.shutdown()  # lets go of the node's entities before the next run's
     info = bags.info(out)
     topics = info['topics']
     recorded = min(topics['/hip/wrench']['count'], topics['/hip/twist']['count'])
