@@ -9,10 +9,12 @@ from __future__ import annotations
 
 import struct
 import time
+from array import array
 from collections import Counter
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 
@@ -23,6 +25,7 @@ from hip_mehl_ros.topics import (
     INPUT_DEPTH,
     OUTPUT_TOPICS,
     RECORDER_NAME,
+    STATE_TOPIC,
     TWIST_TOPIC,
     TWIST_TYPE,
     WRENCH_TOPIC,
@@ -92,6 +95,10 @@ class Recorder(Node):
 
         self.path = Path(path)
         self.counts: Counter[str] = Counter()
+        self.answers_without_input = 0
+        """Answers (/mehl/state) whose sample has neither input in the bag (known after
+        :meth:`close`; also in the bag's metadata when not 0)."""
+        self._stamps = {t: array('q') for t in (WRENCH_TOPIC, TWIST_TOPIC, STATE_TOPIC)}
         self._store = typestore()
         self._writer = open_writer(self.path)
         self._last_ns = 0
@@ -131,12 +138,15 @@ class Recorder(Node):
     def _callback(self, topic: str, kind: str) -> Any:
         conn = self._conns[topic]
         stamped = kind not in HEADERLESS
+        stamps = self._stamps.get(topic)
 
         def write(raw: bytes) -> None:
             ns = cdr_stamp_ns(raw) if stamped else self._last_ns
             self._last_ns = max(self._last_ns, ns)
             self._writer.write(conn, ns, bytes(raw))
             self.counts[topic] += 1
+            if stamps is not None:
+                stamps.append(ns)
             self._flush()
 
         return write
@@ -151,10 +161,27 @@ class Recorder(Node):
         """Store ``key: value`` in the bag's metadata (written on :meth:`close`)."""
         self._custom[key] = value
 
+    def _count_answers_without_input(self) -> int:
+        """Answered sample stamps with neither a wrench nor a twist of theirs recorded: their
+        inputs reached the node but not the recorder (a publisher that began before the
+        recorder matched it), so a replay of the bag lacks them."""
+        inputs = np.union1d(self._stamps[WRENCH_TOPIC], self._stamps[TWIST_TOPIC])
+        answers = np.unique(np.asarray(self._stamps[STATE_TOPIC]))
+        return int(np.count_nonzero(~np.isin(answers, inputs)))
+
     def close(self) -> None:
-        """Write metadata and close the bag (idempotent)."""
+        """Write metadata and close the bag (idempotent). Answers whose inputs are not in
+        the bag are counted in ``hip_mehl.answers_without_input`` and logged."""
         if self._writer is None:
             return
+        self.answers_without_input = self._count_answers_without_input()
+        if self.answers_without_input:
+            self._custom['hip_mehl.answers_without_input'] = str(self.answers_without_input)
+            self.get_logger().warning(
+                f'{self.path}: {self.answers_without_input} answered samples have no input in '
+                'the recording (their publisher began before the recorder had matched it): '
+                'a replay of it lacks them'
+            )
         for key, value in self._custom.items():
             self._writer.set_custom_data(key, value)
         self._writer.close()

@@ -97,7 +97,7 @@ def _record(
                 break
     finally:
         recorder.close()
-        done.put(dict(recorder.counts))
+        done.put((dict(recorder.counts), recorder.answers_without_input))
         recorder.destroy_node()
         rclpy.try_shutdown(context=context)
 
@@ -145,6 +145,9 @@ class RecorderProcess:
                 raise HipMehlError(msg)
         self.counts: Counter[str] = Counter()
         """Messages recorded per topic (known after :meth:`close`)."""
+        self.answers_without_input = 0
+        """Answers whose inputs are not in the bag (known after :meth:`close`; see
+        :attr:`~hip_mehl_ros.recording.recorder.Recorder.answers_without_input`)."""
         self._closed = False
 
     def set_custom_data(self, key: str, value: str) -> None:
@@ -175,7 +178,8 @@ class RecorderProcess:
         if self._proc.is_alive():
             self._commands.put(('stop',))
         try:
-            self.counts = Counter(self._done.get(timeout=timeout))
+            counts, self.answers_without_input = self._done.get(timeout=timeout)
+            self.counts = Counter(counts)
         except queue.Empty:
             self._proc.kill()
             msg = f'{self.path}: the recording process did not close within {timeout:g} s'

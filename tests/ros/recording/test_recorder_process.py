@@ -120,3 +120,44 @@ def test_durable_inputs_are_recorded_from_a_source_that_published_before_the_rec
         node.destroy_node()
     stamps = [m['header']['stamp']['nanosec'] for _, m in bags.echo(tmp_path / 'rec', WRENCH_TOPIC)]
     assert stamps == [k * 10_000_000 for k in range(20)]
+
+
+def test_answers_whose_inputs_the_recorder_missed_are_counted_in_the_bag(
+    context: Any, tmp_path: Path
+) -> None:
+    from geometry_msgs.msg import WrenchStamped
+
+    from hip_mehl_ros.convert import message_class
+    from hip_mehl_ros.topics import STATE_TOPIC
+
+    State = message_class('hip_mehl_msgs/msg/State')
+    recorder = Recorder(tmp_path / 'rec', recorded_topics(100), context=context)
+    node = rclpy.create_node('recorder_source', context=context)
+    try:
+        wrench = node.create_publisher(WrenchStamped, WRENCH_TOPIC, reliable(100))
+        state = node.create_publisher(State, STATE_TOPIC, reliable(100))
+        end = time.monotonic() + 30.0
+        while (
+            min(wrench.get_subscription_count(), state.get_subscription_count()) < 1
+            or min(recorder.publisher_counts()[t] for t in (WRENCH_TOPIC, STATE_TOPIC)) < 1
+        ):
+            assert time.monotonic() < end, 'no match'
+            time.sleep(0.02)
+        for k in range(5):  # answers of samples 0-4, inputs of 2-4 only
+            if k >= 2:
+                w, _ = convert.input_messages(
+                    convert.Sample(k * 10_000_000, np.array([0.0, 1000.0, 0.0]), np.zeros(3))
+                )
+                wrench.publish(w)
+            answer = State()
+            answer.header.stamp.nanosec = k * 10_000_000
+            state.publish(answer)
+        for pub in (wrench, state):
+            assert pub.wait_for_all_acked(rclpy.duration.Duration(seconds=10))
+        assert recorder.take_pending() == 8
+        recorder.close()
+    finally:
+        node.destroy_node()
+        recorder.destroy_node()
+    assert recorder.answers_without_input == 2
+    assert bags.info(tmp_path / 'rec')['custom_data']['hip_mehl.answers_without_input'] == '2'
