@@ -86,5 +86,13 @@ def run(args: argparse.Namespace) -> int:
         spin_until_interrupted(executor)
         node.close()  # the step in progress ends; its answers reach the recorder:
         spin_for(executor, DRAIN_S)
-        print(f'hip-mehl node: {node.steps} steps, {node.failures} failed', file=sys.stderr)
+        summary = f'hip-mehl node: {node.steps} steps, {node.failures} failed'
+        if args.record:
+            recorder.close()
+            if recorder.answers_without_input:
+                summary += (
+                    f'; {recorder.answers_without_input} answered samples have no input in '
+                    f'{args.record} (their publisher began before the recorder had matched it)'
+                )
+        print(summary, file=sys.stderr)
     return 0
