@@ -37,6 +37,11 @@ from hip_mehl_ros.topics import (
 from hip_mehl_ros.typestore import typestore
 
 HEADERLESS = {'std_msgs/msg/String'}
+CHECK_WINDOW = 300_000
+"""Answers the recorder checks for their inputs at a time: it keeps the stamps of up to this
+many answers and of the inputs of the last this many samples (about 12 MB), so an answer
+whose input came more than this many samples before it (a backlog deeper than the node's
+default ``max_backlog``) would be counted as lacking it."""
 
 
 def recorded_topics(depth: int, durable_inputs: bool = False) -> dict[str, tuple[str, QoSProfile]]:
@@ -98,7 +103,8 @@ class Recorder(Node):
         self.answers_without_input = 0
         """Answers (/mehl/state) whose sample has neither input in the bag (known after
         :meth:`close`; also in the bag's metadata when not 0)."""
-        self._stamps = {t: array('q') for t in (WRENCH_TOPIC, TWIST_TOPIC, STATE_TOPIC)}
+        self._input_stamps = array('q')
+        self._answer_stamps = array('q')
         self._store = typestore()
         self._writer = open_writer(self.path)
         self._last_ns = 0
@@ -138,15 +144,21 @@ class Recorder(Node):
     def _callback(self, topic: str, kind: str) -> Any:
         conn = self._conns[topic]
         stamped = kind not in HEADERLESS
-        stamps = self._stamps.get(topic)
+        is_input, is_answer = topic in (WRENCH_TOPIC, TWIST_TOPIC), topic == STATE_TOPIC
 
         def write(raw: bytes) -> None:
             ns = cdr_stamp_ns(raw) if stamped else self._last_ns
             self._last_ns = max(self._last_ns, ns)
             self._writer.write(conn, ns, bytes(raw))
             self.counts[topic] += 1
-            if stamps is not None:
-                stamps.append(ns)
+            if is_input:
+                self._input_stamps.append(ns)
+                if len(self._input_stamps) > 4 * CHECK_WINDOW:
+                    del self._input_stamps[: -2 * CHECK_WINDOW]
+            elif is_answer:
+                self._answer_stamps.append(ns)
+                if len(self._answer_stamps) >= CHECK_WINDOW:
+                    self._check_answers(final=False)
             self._flush()
 
         return write
@@ -161,20 +173,29 @@ class Recorder(Node):
         """Store ``key: value`` in the bag's metadata (written on :meth:`close`)."""
         self._custom[key] = value
 
-    def _count_answers_without_input(self) -> int:
-        """Answered sample stamps with neither a wrench nor a twist of theirs recorded: their
-        inputs reached the node but not the recorder (a publisher that began before the
-        recorder matched it), so a replay of the bag lacks them."""
-        inputs = np.union1d(self._stamps[WRENCH_TOPIC], self._stamps[TWIST_TOPIC])
-        answers = np.unique(np.asarray(self._stamps[STATE_TOPIC]))
-        return int(np.count_nonzero(~np.isin(answers, inputs)))
+    def _check_answers(self, final: bool) -> None:
+        """Count the answered stamps kept so far with neither a wrench nor a twist of theirs
+        recorded (their inputs reached the node but not the recorder: a publisher that began
+        before the recorder matched it), and let them go. Before the close, an answer newer
+        than every input recorded waits for the next check (its input may still be on its
+        way)."""
+        inputs = np.unique(np.asarray(self._input_stamps))
+        answers = np.unique(np.asarray(self._answer_stamps))
+        wait = np.zeros(answers.shape, dtype=bool)
+        if not final and inputs.size:
+            wait = answers > inputs[-1]
+            if np.count_nonzero(wait) >= CHECK_WINDOW // 2:  # the inputs stopped coming
+                wait[:] = False
+        missing = ~np.isin(answers[~wait], inputs)
+        self.answers_without_input += int(np.count_nonzero(missing))
+        self._answer_stamps = array('q', answers[wait].tolist())
 
     def close(self) -> None:
         """Write metadata and close the bag (idempotent). Answers whose inputs are not in
         the bag are counted in ``hip_mehl.answers_without_input`` and logged."""
         if self._writer is None:
             return
-        self.answers_without_input = self._count_answers_without_input()
+        self._check_answers(final=True)
         if self.answers_without_input:
             self._custom['hip_mehl.answers_without_input'] = str(self.answers_without_input)
             self.get_logger().warning(

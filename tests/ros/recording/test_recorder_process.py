@@ -161,3 +161,38 @@ def test_answers_whose_inputs_the_recorder_missed_are_counted_in_the_bag(
         recorder.destroy_node()
     assert recorder.answers_without_input == 2
     assert bags.info(tmp_path / 'rec')['custom_data']['hip_mehl.answers_without_input'] == '2'
+
+
+def test_the_check_of_answers_against_inputs_keeps_a_bounded_window(
+    context: Any, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from geometry_msgs.msg import WrenchStamped
+    from rclpy.serialization import serialize_message
+
+    from hip_mehl_ros.convert import message_class
+    from hip_mehl_ros.recording import recorder as recorder_module
+    from hip_mehl_ros.topics import STATE_TOPIC
+
+    monkeypatch.setattr(recorder_module, 'CHECK_WINDOW', 10)
+    State = message_class('hip_mehl_msgs/msg/State')
+    recorder = Recorder(tmp_path / 'rec', recorded_topics(100), context=context)
+    try:
+        lost = {5, 50, 95}
+        for k in range(100):  # each input a few samples before its answer, as a backlog
+            if k not in lost:
+                w = WrenchStamped()
+                w.header.stamp.nanosec = k * 1_000_000
+                recorder._writes[WRENCH_TOPIC](serialize_message(w))
+            if k >= 3:
+                answer = State()
+                answer.header.stamp.nanosec = (k - 3) * 1_000_000
+                recorder._writes[STATE_TOPIC](serialize_message(answer))
+            assert len(recorder._input_stamps) <= 40 and len(recorder._answer_stamps) <= 10
+        for k in range(97, 100):
+            answer = State()
+            answer.header.stamp.nanosec = k * 1_000_000
+            recorder._writes[STATE_TOPIC](serialize_message(answer))
+        recorder.close()
+    finally:
+        recorder.destroy_node()
+    assert recorder.answers_without_input == 3
