@@ -3,6 +3,11 @@
 Messages arrive serialised (``raw=True``) and are written as they are. The log time of a
 message with a header is its header stamp (read from the CDR bytes), so a results bag is
 the same whatever the wall clock did; other messages get the latest stamp seen.
+
+A recording is reproducible only if every answered sample has its inputs in it. DDS matches
+a publisher with the node and with the recorder separately, so a publisher that begins at
+once can reach the node first: the recorder counts the answers whose inputs it lacks, logs
+them and writes the count into the bag's metadata (``hip_mehl.answers_without_input``).
 """
 
 from __future__ import annotations
