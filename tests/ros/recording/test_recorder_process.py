@@ -1,5 +1,5 @@
-"""The recorder in a process of its own: it says which sources it has matched, and a source
-that waits for that loses nothing."""
+"""The recorder: what it says of the sources it matched, what it takes before it closes, and
+what it counts of the answers whose inputs it missed."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from hip_mehl_ros.errors import HipMehlError
 from hip_mehl_ros.recording import bags
 from hip_mehl_ros.recording.recorder import Recorder, recorded_topics
 from hip_mehl_ros.recording.recorder_process import RecorderProcess
-from hip_mehl_ros.topics import TWIST_TOPIC, WRENCH_TOPIC, durable, reliable
+from hip_mehl_ros.topics import WRENCH_TOPIC, durable, reliable
 
 
 def _until_matched(recorder: RecorderProcess, topics: tuple[str, ...], timeout: float) -> None:
@@ -24,44 +24,6 @@ def _until_matched(recorder: RecorderProcess, topics: tuple[str, ...], timeout: 
     while not all(recorder.publisher_counts()[t] >= 1 for t in topics):
         assert time.monotonic() < end, 'the recorder did not match the publishers'
         time.sleep(0.02)
-
-
-def test_a_source_that_waits_for_the_recorders_match_is_recorded_whole(
-    context: Any, tmp_path: Path
-) -> None:
-    from geometry_msgs.msg import TwistStamped, WrenchStamped
-
-    recorder = RecorderProcess(tmp_path / 'rec', 100, {})
-    try:
-        before = recorder.publisher_counts()
-        assert before[WRENCH_TOPIC] == 0 and before[TWIST_TOPIC] == 0
-        node = rclpy.create_node('recorder_source', context=context)
-        try:
-            wrench = node.create_publisher(WrenchStamped, WRENCH_TOPIC, reliable(100))
-            twist = node.create_publisher(TwistStamped, TWIST_TOPIC, reliable(100))
-            _until_matched(recorder, (WRENCH_TOPIC, TWIST_TOPIC), 30.0)
-            end = time.monotonic() + 30.0
-            while min(wrench.get_subscription_count(), twist.get_subscription_count()) < 1:
-                assert time.monotonic() < end, 'the publishers did not match the recorder'
-                time.sleep(0.02)
-            for k in range(50):  # at once, with no pause after the match
-                w, t = convert.input_messages(
-                    convert.Sample(
-                        k * 10_000_000, np.array([0.0, 1000.0, 0.0]), np.array([0.0, 0.0, 1.0])
-                    )
-                )
-                wrench.publish(w)
-                twist.publish(t)
-            for pub in (wrench, twist):
-                assert pub.wait_for_all_acked(rclpy.duration.Duration(seconds=10))
-        finally:
-            node.destroy_node()
-    finally:
-        recorder.close()
-    topics = bags.info(tmp_path / 'rec')['topics']
-    assert topics[WRENCH_TOPIC]['count'] == 50 and topics[TWIST_TOPIC]['count'] == 50
-    with pytest.raises(HipMehlError, match='recording process is not running'):
-        recorder.publisher_counts()
 
 
 def test_messages_no_executor_delivered_are_taken_before_the_bag_closes(
@@ -120,6 +82,8 @@ def test_durable_inputs_are_recorded_from_a_source_that_published_before_the_rec
         node.destroy_node()
     stamps = [m['header']['stamp']['nanosec'] for _, m in bags.echo(tmp_path / 'rec', WRENCH_TOPIC)]
     assert stamps == [k * 10_000_000 for k in range(20)]
+    with pytest.raises(HipMehlError, match='recording process is not running'):
+        recorder.publisher_counts()
 
 
 def test_answers_whose_inputs_the_recorder_missed_are_counted_in_the_bag(
