@@ -64,6 +64,16 @@ STALL_S = 10.0
 """s without a new answer, after the source ended with nothing queued, that end the run."""
 
 
+def stream_stamp_ns(k: int, rate: float) -> int:
+    """The header stamp of the stream's sample ``k`` at ``rate`` Hz, ns (from 1 s on)."""
+    return 1_000_000_000 + round(k * 1e9 / rate)
+
+
+def header_ns(m: dict[str, Any]) -> int:
+    """The header stamp of a message read as plain data (:func:`bags.echo`), ns."""
+    return m['header']['stamp']['sec'] * 10**9 + m['header']['stamp']['nanosec']
+
+
 def _send(rate: float, count: int, matched: Any, go: Any, result: Any) -> None:
     """The stream's source, in a process of its own (as ``hip-mehl bridge`` is): publish
     ``count`` subject01 samples at ``rate`` Hz once the node and the recorder listen (this
@@ -96,9 +106,7 @@ def _send(rate: float, count: int, matched: Any, go: Any, result: Any) -> None:
     t0 = time.monotonic()
     for k in range(count):
         i = k % cycle.time.size
-        sample = convert.Sample(
-            1_000_000_000 + round(k * 1e9 / rate), cycle.load[i], cycle.omega[i]
-        )
+        sample = convert.Sample(stream_stamp_ns(k, rate), cycle.load[i], cycle.omega[i])
         w, t = convert.input_messages(sample)
         wrench.publish(w)
         twist.publish(t)
@@ -239,14 +247,11 @@ def run(
     topics = info['topics']
     recorded = min(topics['/hip/wrench']['count'], topics['/hip/twist']['count'])
     answers = [m for _, m in bags.echo(out, '/mehl/state', arrays=False)]
-    stamps = {1_000_000_000 + round(k * 1e9 / rate) for k in range(count)}
+    stamps = {stream_stamp_ns(k, rate) for k in range(count)}
     refused = sum(not m['converged'] for m in answers)
     unpaired = sum(m['error'].startswith('unpaired') for m in answers)
     solved = len(answers) - refused
-    answered = len(
-        {m['header']['stamp']['sec'] * 10**9 + m['header']['stamp']['nanosec'] for m in answers}
-        & stamps
-    )
+    answered = len({header_ns(m) for m in answers} & stamps)
     return LoadReport(
         count,
         recorded,

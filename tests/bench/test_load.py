@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from bench.load import run
+from bench.load import header_ns, run, stream_stamp_ns
 from hip_mehl_ros.recording import bags
 from hip_mehl_ros.topics import TWIST_TOPIC, WRENCH_TOPIC
 
@@ -13,15 +13,8 @@ def _missing_inputs(out: Path, count: int, rate: float) -> dict[str, list[int]]:
     """The sample indices of a run's stream absent from its recording, per input topic."""
     missing = {}
     for topic in (WRENCH_TOPIC, TWIST_TOPIC):
-        ks = {
-            round(
-                (m['header']['stamp']['sec'] * 10**9 + m['header']['stamp']['nanosec'] - 1e9)
-                * rate
-                / 1e9
-            )
-            for _, m in bags.echo(out, topic, arrays=False)
-        }
-        missing[topic] = sorted(set(range(count)) - ks)
+        recorded = {header_ns(m) for _, m in bags.echo(out, topic, arrays=False)}
+        missing[topic] = [k for k in range(count) if stream_stamp_ns(k, rate) not in recorded]
     return missing
 
 
