@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 import scipy.sparse as sp
@@ -30,10 +31,12 @@ from numpy.typing import NDArray
 from solver.cavitation.fbns import Solution
 from solver.cavitation.fbns import solve as fb_solve
 from solver.errors import ParameterError
+from solver.faces import segment
 from solver.newton import held_at_switch
 from solver.parameters import Parameters
 
 Array = NDArray[np.float64]
+Faces = Literal['mean', 'harmonic']
 
 
 @dataclass(frozen=True)
@@ -46,10 +49,17 @@ class Plateau:
     e: float = 1.2
     U: float = 1e-3
     mu: float = 9e-3
+    faces: Faces = 'mean'
+    """The face coefficients: ``'mean'``, the face means of the node film (the sphere's);
+    ``'harmonic'``, the segment rule of :mod:`solver.faces` on the node film ``h`` (for two
+    open nodes the harmonic means of h and of h^3 over h)."""
 
     def __post_init__(self) -> None:
         if not (self.e > 0 and self.U > 0 and self.mu > 0):
             msg = f'plateau case e = {self.e!r}, U = {self.U!r}, mu = {self.mu!r}: all > 0'
+            raise ParameterError(msg)
+        if self.faces not in ('mean', 'harmonic'):
+            msg = f"plateau case faces = {self.faces!r}: 'mean' or 'harmonic'"
             raise ParameterError(msg)
 
     def gap(self, x: Array) -> Array:
@@ -97,20 +107,28 @@ def march(case: Plateau, n: int, dt: float, steps: int, tol: float = 1e-10) -> L
         open_ = h0 > Db
         return p, np.where(open_, h0, Db), np.where(open_, k, 0.0)
 
-    p0 = switch.copy()  # the dry-contact pressure: the fluid carries nothing yet
+    p0 = switch.copy()  # h0 at Delta_b in the plateau
     before = np.maximum(hg[1:-1] + k * p0, Db)  # a full film at rest
 
     def balance(p_in: Array, r_in: Array) -> tuple[Array, sp.spmatrix, sp.spmatrix]:
         p, h, dh = film(p_in)
         r = np.concatenate([[0.0], r_in, [0.0]])
-        f, df = h**3 / (12.0 * case.mu), 3.0 * h**2 * dh / (12.0 * case.mu)
-        f_face, grad = 0.5 * (f[1:] + f[:-1]), np.diff(p) / dx
-        h_face, up = 0.5 * (h[1:] + h[:-1]), 1.0 - r[:-1]
+        grad, up = np.diff(p) / dx, 1.0 - r[:-1]
+        if case.faces == 'harmonic':
+            sg = segment(h[:-1], h[1:], Db)
+            f_face, h_face = sg.G / (12.0 * case.mu), sg.H
+            df_lo = dh[:-1] * sg.dG[0] / (12.0 * case.mu)
+            df_hi = dh[1:] * sg.dG[1] / (12.0 * case.mu)
+            dh_lo, dh_hi = dh[:-1] * sg.dH[0], dh[1:] * sg.dH[1]
+        else:
+            f, df = h**3 / (12.0 * case.mu), 3.0 * h**2 * dh / (12.0 * case.mu)
+            f_face, h_face = 0.5 * (f[1:] + f[:-1]), 0.5 * (h[1:] + h[:-1])
+            df_lo, df_hi, dh_lo, dh_hi = 0.5 * df[:-1], 0.5 * df[1:], 0.5 * dh[:-1], 0.5 * dh[1:]
         q = -f_face * grad + 0.5 * case.U * h_face * up  # (n - 1,) face fluxes
         inner = slice(1, -1)
         M = q[1:] - q[:-1] + dx * (h[inner] * (1.0 - r[inner]) - before) / dt
-        dq_lo = f_face / dx - 0.5 * df[:-1] * grad + 0.25 * case.U * dh[:-1] * up
-        dq_hi = -f_face / dx - 0.5 * df[1:] * grad + 0.25 * case.U * dh[1:] * up
+        dq_lo = f_face / dx - df_lo * grad + 0.5 * case.U * dh_lo * up
+        dq_hi = -f_face / dx - df_hi * grad + 0.5 * case.U * dh_hi * up
         main = dq_lo[1:] - dq_hi[:-1] + dx * (1.0 - r[inner]) * dh[inner] / dt
         Jp = sp.diags([-dq_lo[1:-1], main, dq_hi[1:-1]], [-1, 0, 1], shape=(m, m), format='csc')
         dq_r = -0.5 * case.U * h_face  # through a face, per film fraction of its upwind node

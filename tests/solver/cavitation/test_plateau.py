@@ -26,8 +26,21 @@ def test_the_fluid_beside_the_plateau_converges_at_first_order_only_on_fine_grid
     assert 0.1 < fine.cavitated < 0.6
 
 
+def test_the_harmonic_face_rule_converges_to_the_same_load_from_above() -> None:
+    """The segment rule on the node film conducts far less across the edge than the face
+    mean: on coarse grids it overshoots the fluid's load (the mean undershoots), and both
+    meet on the fine grid: two discretisations of one equation."""
+    case = Plateau(Parameters(), e=1.2, U=1e-3, faces='harmonic')
+    coarse, fine = march(case, 201, 0.01, 40), march(case, 6401, 0.01, 40)
+    mean_coarse, mean_fine = march(CASE, 201, 0.01, 40), march(CASE, 6401, 0.01, 40)
+    assert fine.fluid == pytest.approx(mean_fine.fluid, rel=0.03)
+    assert coarse.fluid > 1.5 * fine.fluid > 10 * mean_coarse.fluid
+
+
 def test_a_bad_case_is_refused_by_name() -> None:
     with pytest.raises(ParameterError, match='plateau case'):
         Plateau(Parameters(), U=0.0)
     with pytest.raises(ParameterError, match='plateau march'):
         march(CASE, 3, 0.01, 1)
+    with pytest.raises(ParameterError, match="'mean' or 'harmonic'"):
+        Plateau(Parameters(), faces='upwind')  # type: ignore[arg-type]
