@@ -1,5 +1,5 @@
-"""``hip-mehl``: make-bag, replay, node, report, wear-rate, periodic, sweep, study clearance,
-bag info|echo|export|repair, bridge.
+"""``hip-mehl``: make-bag, replay, node, report, wear-rate, periodic, lifetime, sweep, study
+clearance, bag info|echo|export|repair, bridge.
 
 Each command is a module of :mod:`hip_mehl_ros.commands` with its arguments (``add``) and
 its work (``run``); this module only gathers them.
@@ -13,6 +13,7 @@ import sys
 from hip_mehl_ros.commands import (
     bag,
     bridge,
+    lifetime,
     make_bag,
     node,
     periodic,
@@ -28,7 +29,19 @@ from solver import SolverError
 
 COMMANDS = {
     m.NAME: m
-    for m in (make_bag, replay, node, report, wear_rate, periodic, sweep, study, bag, bridge)
+    for m in (
+        make_bag,
+        replay,
+        node,
+        report,
+        wear_rate,
+        periodic,
+        lifetime,
+        sweep,
+        study,
+        bag,
+        bridge,
+    )
 }
 """The commands by name, in the order ``hip-mehl --help`` lists them."""
 

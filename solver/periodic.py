@@ -215,14 +215,16 @@ class Iteration:
     played: int
     converged: bool = False
 
-    def settled(self, window: int, tol: float) -> bool:
-        """Whether the cycles played settle the state (:func:`settled`) and the last
-        residual is at most :data:`RESIDUAL_FACTOR` x ``tol``."""
-        return (
-            bool(self.residuals)
-            and settled(self.wear, window, tol)
-            and self.residuals[-1] <= RESIDUAL_FACTOR * tol
-        )
+    def settled(self, window: int, tol: float, trend: bool = True) -> bool:
+        """Whether the cycles played settle the state (:func:`settled`; without ``trend``,
+        the spread of the last ``window`` cycles alone) and the last residual is at most
+        :data:`RESIDUAL_FACTOR` x ``tol``."""
+        if not self.residuals or self.residuals[-1] > RESIDUAL_FACTOR * tol:
+            return False
+        if trend:
+            return settled(self.wear, window, tol)
+        w = np.array(self.wear[-window:])
+        return len(self.wear) > window and bool(np.ptp(w) <= tol * abs(w.mean()))
 
     def to_arrays(self) -> dict[str, Array]:
         out = {f'x.{k}': v for k, v in self.x.to_arrays().items()}
@@ -271,6 +273,8 @@ def periodic(
     resume: Iteration | None = None,
     progress: Progress | None = None,
     after_cycle: Callable[[Iteration, list[StepResult]], None] | None = None,
+    frozen_wear: bool = False,
+    trend: bool = True,
 ) -> PeriodicState:
     """Solve for the periodic state of walking ``gait`` with the solver setting ``P``.
 
@@ -304,6 +308,15 @@ def periodic(
     after_cycle : callable, optional
         Called after every accepted cycle with the iteration (to save it) and the cycle's
         answers.
+    frozen_wear : bool
+        Keep the wear depth of the start through every cycle: the periodic state of a cup
+        of fixed shape, whose cycles' wear is measured but not fed back into the gap
+        (:mod:`solver.lifetime`). Default: the wear accumulates as when marching.
+    trend : bool
+        Read the change still to come from the trend of the cycles (:func:`tail`, which
+        needs ten cycles after the first). Without it the test is the spread of the last
+        ``window`` cycles and the residual: for a start next to the periodic state (the
+        last one of a cup whose shape changed a little), where no slow drift is left.
 
     Raises
     ------
@@ -320,20 +333,23 @@ def periodic(
         )
         raise ParameterError(msg)
     s = Solver(P)
+    fixed = None
+    if frozen_wear:
+        fixed = (start if start is not None else s.state).wear_depth.copy()
     if resume is None:
         if start is not None:
             s.restore(start)
         results = play_cycle(s, gait)
-        y = s.state
+        y = _worn(s.state, fixed)
         it = Iteration(y, y, [CycleSummary.of(results).wear], [], [], [], [], False, 1)
         if after_cycle is not None:
             after_cycle(it, results)
     else:  # a state settled by an earlier, looser test goes on
         it = resume
-        it.converged = it.settled(window, tol)
+        it.converged = it.settled(window, tol, trend)
     summary: CycleSummary | None = None
     while it.played < max_cycles and not it.converged:
-        played = _cycle(s, it, gait, P, tol, window, depth, progress)
+        played = _cycle(s, it, gait, P, (tol, trend), window, depth, progress, fixed)
         if played is not None:
             summary, results = played
             if after_cycle is not None:
@@ -358,14 +374,16 @@ def _cycle(
     it: Iteration,
     gait: Gait,
     P: Parameters,
-    tol: float,
+    test: tuple[float, bool],
     window: int,
     depth: int,
     progress: Progress | None,
+    fixed: Array | None = None,
 ) -> tuple[CycleSummary, list[StepResult]] | None:
     """One cycle of the iteration from its state ``it.x``: its summary and answers, with
     ``it`` advanced to the next state; None where a mixed state failed or grew the
-    residual, and the iteration restarts from its last plain state."""
+    residual, and the iteration restarts from its last plain state. With ``fixed``, the
+    cycle's end keeps that wear depth."""
     s.restore(it.x)
     it.played += 1
     try:
@@ -376,10 +394,10 @@ def _cycle(
         _say(progress, f'cycle {it.played}: the mixed state did not converge, restart')
         _restart(it)
         return None
-    y = s.state
+    y = _worn(s.state, fixed)
     f = metric(y, P) - metric(it.x, P)
     r = float(np.sqrt(np.mean(f * f)))
-    if it.was_mixed and it.residuals and r > max(RESTART_GROWTH * it.residuals[-1], tol):
+    if it.was_mixed and it.residuals and r > max(RESTART_GROWTH * it.residuals[-1], test[0]):
         _say(progress, f'cycle {it.played}: residual grew to {r:.3g}, restart')
         _restart(it)
         return None
@@ -395,9 +413,14 @@ def _cycle(
         f'cycle {it.played}: wear {w[-1]:.6e} m^3 (change {change:.2e}), '
         f'residual {r:.3e}' + (' (mixed)' if it.was_mixed else ''),
     )
-    it.converged = it.settled(window, tol)
+    it.converged = it.settled(window, *test)
     _next(it, f, y, P, depth)  # where a stricter test would go on
     return summary, results
+
+
+def _worn(state: SolverState, fixed: Array | None) -> SolverState:
+    """``state``, with the wear depth ``fixed`` where there is one."""
+    return state if fixed is None else replace(state, wear_depth=fixed.copy())
 
 
 def _restart(it: Iteration) -> None:

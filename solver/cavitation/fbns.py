@@ -221,13 +221,20 @@ def damped_update(
         No damped step decreases the merit (named by ``label``, with the current
         ``residual``).
     """
+    if not np.all(np.isfinite(dx)):
+        msg = f'{label}: the Newton step is not finite (residual {residual:.3g})'
+        raise ConvergenceError(msg)
     merit = 0.5 * float(f @ f)
     lam = 1.0
     for _ in range(MAX_HALVINGS):
         x_new = x + lam * dx
         if project is not None:
             x_new = project(x_new)
-        trial = system(x_new)
+        try:
+            trial = system(x_new)
+        except ZeroDivisionError:  # a trial point far outside the model's range
+            lam *= 0.5
+            continue
         f_new = trial[0]
         if (
             np.all(np.isfinite(f_new))

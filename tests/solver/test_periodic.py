@@ -153,3 +153,17 @@ def test_a_mixed_cavity_keeps_its_content_and_does_not_decide_the_metric() -> No
     paper = Parameters(n_theta=13, n_phi=13)
     low = with_unknowns(state, unknowns(state), paper)
     assert np.min(low.rho_h) == pytest.approx(floor)
+
+
+def test_a_cup_of_fixed_shape_keeps_its_depth_and_settles_from_its_state_at_once() -> None:
+    P = Parameters(n_theta=13, n_phi=13, substeps=2, cavitation='jfo', **TIGHT)
+    gait = _gait(P)
+    worn = periodic(P, gait, tol=1e-3)
+    held = periodic(P, gait, tol=1e-3, frozen_wear=True)
+    assert np.all(held.state.wear_depth == 0.0) and np.any(worn.state.wear_depth > 0)
+    # at Table 1's wear factor a cycle's feedback into the gap is far below the tolerance
+    assert held.cycle_wear == pytest.approx(worn.cycle_wear, rel=1e-3)
+    # from its own periodic state, the spread and the residual settle it without a trend
+    again = periodic(P, gait, tol=1e-3, frozen_wear=True, start=held.state, trend=False)
+    assert again.converged and again.played <= 5 < held.played
+    assert again.cycle_wear == pytest.approx(held.cycle_wear, rel=1e-3)
