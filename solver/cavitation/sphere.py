@@ -44,6 +44,12 @@ from solver.reynolds import load, load_derivatives, pattern_values
 
 Array = NDArray[np.float64]
 
+STALL_FACTOR = 10.0
+"""A step whose Newton update finds no descent with its rows within this factor of the
+tolerance (and its load met) is taken as converged: the merit is then at the rows' round-off,
+which a worn cup raises (its far gap is several clearances, and the Poiseuille terms grow as
+its cube against the content's scale)."""
+
 
 def reduced_direction(
     grid: Grid,
@@ -303,9 +309,14 @@ def solve_step(
         def project(y: Array, film: NDArray[np.bool_] = film) -> Array:
             return bounded(P, y, m, film, switch_points(P, grid, u_w, y[2 * m :]).ravel())
 
-        x, lam, (f, st, da, db, F) = damped_update(
-            dx, f, x, system, 'mass-conserving step', res, project
-        )
+        try:
+            x, lam, (f, st, da, db, F) = damped_update(
+                dx, f, x, system, 'mass-conserving step', res, project
+            )
+        except ConvergenceError:
+            if res <= STALL_FACTOR * tol and load_error <= tol_load:
+                return p, r, n, st, hist  # at the rows' round-off: see STALL_FACTOR
+            raise
         hist.step.append(lam)
     msg = (
         f'mass-conserving step did not converge in {max_iterations} updates '

@@ -1,0 +1,247 @@
+"""A day of an implant's life through the node as a user wires it, killed and resumed.
+
+    python -m bench.day [--bouts 153] [--grid 41x41:graded=2] [--speed 1.0] [--kill-at 0.5]
+                        [--out build/day] [--seed 0]
+
+Builds a day (:func:`solver.gait.day.build_day`: Orendurff's bouts at three cadences and
+stairs, standing, sitting, getting up, lying; rests compressed to 20 s) and streams it as
+telemetry: ``hip-mehl bridge day.csv --speed S`` into ``hip-mehl node --record run1
+--checkpoint day.npz``. When the checkpoint has ``--kill-at`` of the day's samples the node
+and the bridge are killed with SIGKILL; ``bag repair`` recovers run1, a new node continues
+from the checkpoint (``--record run2``) and the bridge streams the samples after the
+checkpoint's last stamp. It checks that every sample of the day is answered and solved in
+the day's record (run1's answers up to the checkpoint, run2's after it; the answers run1
+published after its last checkpoint are superseded, and counted), and reports the wear per
+activity and per hour of stream time, the node's memory over the day and the wall time.
+Writes ``<out>/day.json`` and prints a Markdown table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from bench.process import isolate_dds, rss_mb
+
+EVERY = 25
+"""Steps between the node's checkpoints."""
+SETTLE_S = 10.0
+"""Wait after the last checkpoint before stopping the node, s: the last few samples."""
+HIP_MEHL = [sys.executable, '-c', 'import sys; from hip_mehl_ros.cli import main; sys.exit(main())']
+
+
+def _start(*args: str, log: Path) -> subprocess.Popen[bytes]:
+    with log.open('ab') as f:
+        return subprocess.Popen(
+            [*HIP_MEHL, *args], stdout=f, stderr=f, env=os.environ.copy(), start_new_session=True
+        )
+
+
+def _steps(path: Path) -> tuple[int, int]:
+    """(steps, last stamp ns) of the checkpoint, (0, -1) before there is one."""
+    from hip_mehl_ros.node import checkpoint
+
+    try:
+        cp = checkpoint.load(path)
+    except Exception:  # not written yet, or being replaced
+        return 0, -1
+    return cp.steps, -1 if cp.last_ns is None else int(cp.last_ns)
+
+
+def _tree_rss(pid: int) -> float:
+    """Resident memory of a process and its children, MB (0 once it is gone)."""
+    total = 0.0
+    try:
+        kids = Path(f'/proc/{pid}/task/{pid}/children').read_text().split()
+        total += rss_mb(pid)
+    except OSError:
+        return 0.0
+    return total + sum(_tree_rss(int(k)) for k in kids)
+
+
+def _kill(proc: subprocess.Popen[bytes], sig: int) -> None:
+    try:
+        os.killpg(proc.pid, sig)
+    except ProcessLookupError:
+        return
+    proc.wait(timeout=60)
+
+
+def _stream(
+    out: Path,
+    csv: Path,
+    run: str,
+    setting: list[str],
+    speed: float,
+    until: int,
+    rss: list[float],
+    timeout: float,
+) -> tuple[subprocess.Popen[bytes], subprocess.Popen[bytes]]:
+    """A node (recording ``run``, checkpoint ``day.npz``) and a bridge of ``csv``; returns
+    once the checkpoint holds ``until`` steps."""
+    cp = out / 'day.npz'
+    node = _start(
+        'node',
+        *setting,
+        '--record',
+        str(out / run),
+        '--checkpoint',
+        str(cp),
+        log=out / f'{run}.log',
+    )
+    bridge = _start(
+        'bridge', str(csv), '--speed', str(speed), '--subscribers', '2', log=out / 'bridge.log'
+    )
+    end, tick = time.monotonic() + timeout, time.monotonic()
+    begun = _steps(cp)[0]
+    while (steps := _steps(cp)[0]) < until:
+        if node.poll() is not None:
+            msg = f'the node of {run} stopped ({node.returncode}); see {out / run}.log'
+            raise RuntimeError(msg)
+        if time.monotonic() > end:
+            msg = f'{run}: {steps} of {until} steps after {timeout:g} s'
+            raise RuntimeError(msg)
+        if time.monotonic() >= tick and steps > begun:  # the node's memory once it solves
+            rss.append(_tree_rss(node.pid))
+            tick += 5.0
+        time.sleep(0.05)
+    return node, bridge
+
+
+def run(
+    bouts: int,
+    grid: str,
+    speed: float,
+    kill_at: float,
+    out: Path,
+    seed: int = 0,
+    rest_cap: float = 20.0,
+    timeout: float = 7200.0,
+) -> dict[str, Any]:
+    """Stream a day of ``bouts`` through bridge and node with one kill; see the module."""
+    isolate_dds()
+    from hip_mehl_ros.recording import bags
+    from solver.activity import load_profile
+    from solver.gait.day import build_day
+
+    out.mkdir(parents=True, exist_ok=True)
+    for old in ('run1', 'run2', 'run1-repaired'):
+        if (out / old).exists():
+            msg = f'{out / old} exists: give another --out'
+            raise RuntimeError(msg)
+    (out / 'day.npz').unlink(missing_ok=True)
+    day = build_day(load_profile(None), bouts=bouts, rest_cap=rest_cap, seed=seed)
+    n = len(day.t)
+    csv = day.write_csv(out / 'day.csv')
+    setting = ['--grid', grid, '--param', f'checkpoint_every={EVERY}']
+    start, rss = time.monotonic(), list[float]()
+    node, bridge = _stream(out, csv, 'run1', setting, speed, int(kill_at * n), rss, timeout)
+    _kill(node, signal.SIGKILL)
+    _kill(bridge, signal.SIGKILL)
+    killed_steps, last_ns = _steps(out / 'day.npz')
+    bags.repair(out / 'run1', out / 'run1-repaired')
+    stamps_ns = day.stamps_ns()
+    rest = stamps_ns > last_ns
+    tail = replace(
+        day, t=day.t[rest], load=day.load[rest], omega=day.omega[rest], segments=()
+    ).write_csv(out / 'tail.csv')
+    # the checkpoint is written every EVERY steps: the last few are solved after it
+    node, bridge = _stream(out, tail, 'run2', setting, speed, n - EVERY + 1, rss, timeout)
+    bridge.wait(timeout=60)
+    time.sleep(SETTLE_S)
+    _kill(node, signal.SIGINT)  # a clean stop: the recording closed, the checkpoint written
+    wall = time.monotonic() - start
+    final_steps = _steps(out / 'day.npz')[0]
+
+    first = bags.read_results(out / 'run1-repaired')
+    second = bags.read_results(out / 'run2')
+    ns1 = np.round(first['t'] * 1e9).astype(np.int64)
+    ns2 = np.round(second['t'] * 1e9).astype(np.int64)
+    keep1 = ns1 <= last_ns
+    t_ns = np.concatenate([ns1[keep1], ns2])
+    converged = np.concatenate([first['converged'][keep1], second['converged']])
+    wear = np.concatenate([first['wear_increment'][keep1], second['wear_increment']])
+    order = np.argsort(t_ns, kind='stable')
+    t_ns, converged, wear = t_ns[order], converged[order], wear[order]
+    activity = np.array(day.activity())
+    index = np.searchsorted(stamps_ns, t_ns)
+    known = (index < n) & (stamps_ns[np.minimum(index, n - 1)] == t_ns)
+    per: dict[str, float] = {}
+    for name in sorted(set(activity)):
+        mask = known & (activity[np.minimum(index, n - 1)] == name)
+        per[name] = float(np.nansum(wear[mask])) * 1e9
+    hours = (day.t[np.minimum(index, n - 1)] // 3600).astype(int)
+    per_hour = [float(np.nansum(wear[known & (hours == h)])) * 1e9 for h in range(hours.max() + 1)]
+    unique = len(set(t_ns.tolist()))
+    return {
+        'bouts': bouts,
+        'grid': grid,
+        'speed': speed,
+        'samples': n,
+        'stream_hours': float(day.t[-1] / 3600),
+        'counts': day.counts(),
+        'killed_at_step': killed_steps,
+        'final_checkpoint_steps': final_steps,
+        'answered': int(known.sum()),
+        'unique': unique,
+        'duplicated': int(len(t_ns) - unique),
+        'missing': int(n - len(set(t_ns[known].tolist()))),
+        'unrecorded': int(np.sum(~np.isin(stamps_ns[stamps_ns <= last_ns], ns1[keep1]))),
+        'solved': int(converged[known].sum()),
+        'superseded': int((~keep1).sum()),
+        'wear_mm3': float(np.nansum(wear[known])) * 1e9,
+        'wear_by_activity_mm3': per,
+        'wear_by_hour_mm3': per_hour,
+        'rss_mb': rss,
+        'wall_s': wall,
+    }
+
+
+def table(r: dict[str, Any]) -> str:
+    lines = [
+        f'{r["samples"]} samples ({r["stream_hours"]:.2f} h of stream), killed at step '
+        f'{r["killed_at_step"]}: {r["final_checkpoint_steps"]} solved into the state, '
+        f'{r["answered"]} answers recorded ({r["solved"]} solved), {r["missing"]} missing from '
+        f"the record, {r['unrecorded']} of them lost with the killed recording's last chunk, "
+        f'{r["duplicated"]} duplicated, {r["superseded"]} superseded; '
+        f'wall {r["wall_s"]:.0f} s, node memory {min(r["rss_mb"]):.0f}-{max(r["rss_mb"]):.0f} MB',
+        '',
+        '| activity | stretches | wear, mm^3 | share |',
+        '|---|---|---|---|',
+    ]
+    total = r['wear_mm3']
+    for name, w in r['wear_by_activity_mm3'].items():
+        lines.append(
+            f'| {name} | {r["counts"][name]} | {w:.3e} | {100 * w / total if total else 0:.1f} % |'
+        )
+    lines.append(f'| **day** | | **{total:.3e}** | 100 % |')
+    return '\n'.join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    ap.add_argument('--bouts', type=int, default=153)
+    ap.add_argument('--grid', default='41x41:graded=2')
+    ap.add_argument('--speed', type=float, default=1.0)
+    ap.add_argument('--kill-at', type=float, default=0.5)
+    ap.add_argument('--out', type=Path, default=Path('build/day'))
+    ap.add_argument('--seed', type=int, default=0)
+    a = ap.parse_args(argv)
+    r = run(a.bouts, a.grid, a.speed, a.kill_at, a.out, a.seed)
+    (a.out / 'day.json').write_text(json.dumps(r, indent=1) + '\n')
+    print(table(r))
+    return 0 if r['final_checkpoint_steps'] == r['samples'] == r['solved'] + r['missing'] else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())

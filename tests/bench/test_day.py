@@ -1,0 +1,27 @@
+"""A mini-day through bridge and node, killed with SIGKILL and resumed from its checkpoint."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from bench.day import EVERY, run
+
+
+def test_a_killed_and_resumed_day_solves_every_sample_once(tmp_path: Path) -> None:
+    r = run(2, '13x13', 4.0, 0.5, tmp_path / 'day', rest_cap=5.0)
+    n = r['samples']
+    assert n > 1000 and r['killed_at_step'] < n
+    # the state holds every sample once: the resumed node went on from the checkpoint
+    assert r['final_checkpoint_steps'] == n
+    # the record: run1's answers up to its checkpoint, run2's after; none twice, none failed
+    assert r['duplicated'] == 0 and r['solved'] == r['answered']
+    # what the record misses is the killed recording's last chunk (at most about a second
+    # of answers before the checkpoint), nothing else
+    assert r['missing'] == r['unrecorded'] <= 4 * EVERY + 200
+    total = sum(r['wear_by_activity_mm3'].values())
+    assert total == pytest.approx(r['wear_mm3'], rel=1e-12)
+    assert total == pytest.approx(sum(r['wear_by_hour_mm3']), rel=1e-12)
+    assert r['wear_by_activity_mm3']['walk slow'] > 0 and r['wear_by_activity_mm3']['lying'] >= 0
+    assert len(r['rss_mb']) >= 2 and max(r['rss_mb']) < 1.5 * min(r['rss_mb'])  # flat
