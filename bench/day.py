@@ -201,6 +201,7 @@ def run(
         'superseded': int((~keep1).sum()),
         'wear_mm3': float(np.nansum(wear[known])) * 1e9,
         'wear_by_activity_mm3': per,
+        'samples_by_activity': {name: int(np.sum(activity == name)) for name in per},
         'wear_by_hour_mm3': per_hour,
         'rss_mb': rss,
         'wall_s': wall,
@@ -216,15 +217,17 @@ def table(r: dict[str, Any]) -> str:
         f'{r["duplicated"]} duplicated, {r["superseded"]} superseded; '
         f'wall {r["wall_s"]:.0f} s, node memory {min(r["rss_mb"]):.0f}-{max(r["rss_mb"]):.0f} MB',
         '',
-        '| activity | stretches | wear, mm^3 | share |',
-        '|---|---|---|---|',
+        '| activity | stretches | samples | wear, mm^3 | share |',
+        '|---|---|---|---|---|',
     ]
     total = r['wear_mm3']
     for name, w in r['wear_by_activity_mm3'].items():
+        share = 100 * w / total if total else 0.0
         lines.append(
-            f'| {name} | {r["counts"][name]} | {w:.3e} | {100 * w / total if total else 0:.1f} % |'
+            f'| {name} | {r["counts"][name]} | {r["samples_by_activity"][name]} | {w:.3e} | '
+            f'{share:.1f} % |'
         )
-    lines.append(f'| **day** | | **{total:.3e}** | 100 % |')
+    lines.append(f'| **day** | | {r["samples"]} | **{total:.3e}** | 100 % |')
     return '\n'.join(lines)
 
 
