@@ -277,8 +277,9 @@ def run(
         progress=say,
         after_jump=keep,
     )
-    final = state.history.years()[-1]
-    state.maps.setdefault(float(final), (float(final), state._depth()))
+    final = float(state.history.years()[-1])
+    if all(abs(y - final) > 1e-6 * max(final, 1.0) for y, _ in state.maps.values()):
+        state.maps[final] = (final, state._depth())
     state.save(saved)
     write_text_atomically(out / 'lifetime.json', json.dumps(state.to_json(), indent=1) + '\n')
     figure(state, out / 'lifetime.png', P)
@@ -294,7 +295,9 @@ def figure(run: Lifetime, path: Path, P: Parameters) -> Path:
     rec = h.records
     maps = sorted(run.maps.items())[:4]
     fig = plt.figure(figsize=(11.0, 7.0), dpi=100)
-    ax = fig.add_subplot(2, 2, 1)
+    k = max(1, len(maps))
+    gs = fig.add_gridspec(2, 2 * k)
+    ax = fig.add_subplot(gs[0, :k])
     ax.plot(years, [r.penetration * 1e3 for r in rec], 'C0-', label='largest penetration')
     ax.set_xlabel('years')
     ax.set_ylabel('penetration, mm', color='C0')
@@ -302,7 +305,7 @@ def figure(run: Lifetime, path: Path, P: Parameters) -> Path:
     bx.plot(years, [r.volume * 1e9 for r in rec], 'C1-', label='volume')
     bx.set_ylabel('wear volume, mm$^3$', color='C1')
     ax.set_title(f'Wear of {Path(run.run.bag).name}: {run.run.profile}', fontsize=10)
-    cx = fig.add_subplot(2, 2, 2)
+    cx = fig.add_subplot(gs[0, k:])
     cx.plot(years, [r.contact_area * 1e6 for r in rec], 'C2-')
     cx.set_xlabel('years')
     cx.set_ylabel('largest contact area of the cycle, mm$^2$', color='C2')
@@ -311,9 +314,10 @@ def figure(run: Lifetime, path: Path, P: Parameters) -> Path:
     dx.set_ylabel('p_max of the cycle, MPa', color='C3')
     g = grid_for(P)
     for i, (_, (y, d)) in enumerate(maps):
-        mx = fig.add_subplot(2, len(maps), len(maps) + i + 1)
+        mx = fig.add_subplot(gs[1, 2 * i : 2 * i + 2])
         im = mx.pcolormesh(g.phi, g.theta, d * 1e3, shading='auto', cmap='magma')
-        mx.set_title(f'depth at {y:.2g} years (mm)', fontsize=9)
+        age = f'{y:.3g} year' + ('' if f'{y:.3g}' == '1' else 's')
+        mx.set_title(f'depth at {age} (mm)', fontsize=9)
         mx.set_xlabel('phi, rad')
         if i == 0:
             mx.set_ylabel('theta, rad')
