@@ -9,11 +9,14 @@ telemetry: ``hip-mehl bridge day.csv --speed S`` into ``hip-mehl node --record r
 --checkpoint day.npz``. When the checkpoint has ``--kill-at`` of the day's samples the node
 and the bridge are killed with SIGKILL; ``bag repair`` recovers run1, a new node continues
 from the checkpoint (``--record run2``) and the bridge streams the samples after the
-checkpoint's last stamp. It checks that every sample of the day is answered and solved in
-the day's record (run1's answers up to the checkpoint, run2's after it; the answers run1
-published after its last checkpoint are superseded, and counted), and reports the wear per
+last stamp of the checkpoint it resumes from: the newest of those the node kept
+(``checkpoint_keep``) whose last sample the repaired recording holds, so that nothing the
+killed recording lost is missing from the day's record. It checks that every sample of the
+day is answered and solved in the day's record (run1's answers up to that checkpoint, run2's
+after it; run1's answers after it are superseded by run2's, and counted), and reports the wear per
 activity and per hour of stream time, the node's memory over the day and the wall time.
-Writes ``<out>/day.json`` and prints a Markdown table.
+Each recording is then replayed (``hip-mehl replay``, from its own start) and its accumulated
+wear compared at every stamp. Writes ``<out>/day.json`` and prints a Markdown table.
 """
 
 from __future__ import annotations
@@ -35,6 +38,8 @@ from bench.process import isolate_dds, rss_mb
 
 EVERY = 25
 """Steps between the node's checkpoints."""
+KEEP = 8
+"""Older checkpoints the node keeps: 200 steps, more than the recorder's last chunk."""
 SETTLE_S = 10.0
 """Wait after the last checkpoint before stopping the node, s: the last few samples."""
 HIP_MEHL = [sys.executable, '-c', 'import sys; from hip_mehl_ros.cli import main; sys.exit(main())']
@@ -56,6 +61,50 @@ def _steps(path: Path) -> tuple[int, int]:
     except Exception:  # not written yet, or being replaced
         return 0, -1
     return cp.steps, -1 if cp.last_ns is None else int(cp.last_ns)
+
+
+def _resume_point(path: Path, recorded_ns: int) -> int:
+    """Put the newest of the kept checkpoints whose last sample the killed recording holds
+    at ``path`` (the others removed); its last stamp, ns."""
+    from hip_mehl_ros.node import checkpoint
+
+    kept = [path, *(path.with_name(f'{path.name}.{k}') for k in range(1, KEEP + 1))]
+    for f in kept:
+        if f.exists() and (cp := checkpoint.load(f)).last_ns is not None:
+            if cp.last_ns <= recorded_ns:
+                if f != path:
+                    os.replace(f, path)
+                for g in kept[1:]:
+                    g.unlink(missing_ok=True)
+                return int(cp.last_ns)
+    msg = f'no kept checkpoint of {path} is within the killed recording (to {recorded_ns} ns)'
+    raise RuntimeError(msg)
+
+
+def _replays_to(out: Path, run: str, grid: str) -> float:
+    """Replay the recording ``run`` (``hip-mehl replay``, from its own start: rest, or the
+    checkpoint a resumed node kept beside it) and return the largest relative difference of
+    the accumulated wear at the stamps both hold."""
+    from hip_mehl_ros.recording import bags
+
+    again = out / f'{run}-replayed'
+    done = subprocess.run(
+        [*HIP_MEHL, 'replay', str(out / run), '--out', str(again), '--grid', grid, '--quiet'],
+        capture_output=True,
+        env=os.environ.copy(),
+        check=False,
+    )
+    if done.returncode != 0:
+        msg = f'replay of {run} failed ({done.returncode}): {done.stderr.decode()[-400:]}'
+        raise RuntimeError(msg)
+    a, b = bags.read_results(out / run), bags.read_results(again)
+    ta, tb = np.round(a['t'] * 1e9).astype(np.int64), np.round(b['t'] * 1e9).astype(np.int64)
+    common, ia, ib = np.intersect1d(ta, tb, return_indices=True)
+    va, vb = a['wear_volume'][ia], b['wear_volume'][ib]
+    ok = np.isfinite(va) & np.isfinite(vb) & (np.abs(va) > 0)
+    if not common.size or not ok.any():
+        return float('nan')
+    return float(np.max(np.abs(vb[ok] - va[ok]) / np.abs(va[ok])))
 
 
 def _tree_rss(pid: int) -> float:
@@ -127,6 +176,7 @@ def run(
     seed: int = 0,
     rest_cap: float = 20.0,
     timeout: float = 7200.0,
+    replay: bool = True,
 ) -> dict[str, Any]:
     """Stream a day of ``bouts`` through bridge and node with one kill; see the module."""
     isolate_dds()
@@ -144,12 +194,15 @@ def run(
     n = len(day.t)
     csv = day.write_csv(out / 'day.csv')
     setting = ['--grid', grid, '--param', f'checkpoint_every={EVERY}']
+    setting += ['--param', f'checkpoint_keep={KEEP}']
     start, rss = time.monotonic(), list[float]()
     node, bridge = _stream(out, csv, 'run1', setting, speed, int(kill_at * n), rss, timeout)
     _kill(node, signal.SIGKILL)
     _kill(bridge, signal.SIGKILL)
-    killed_steps, last_ns = _steps(out / 'day.npz')
+    killed_steps, _ = _steps(out / 'day.npz')
     bags.repair(out / 'run1', out / 'run1-repaired')
+    recorded = bags.read_results(out / 'run1-repaired')['t']
+    last_ns = _resume_point(out / 'day.npz', round(float(recorded.max()) * 1e9))
     stamps_ns = day.stamps_ns()
     rest = stamps_ns > last_ns
     tail = replace(
@@ -162,6 +215,7 @@ def run(
     _kill(node, signal.SIGINT)  # a clean stop: the recording closed, the checkpoint written
     wall = time.monotonic() - start
     final_steps = _steps(out / 'day.npz')[0]
+    replayed = {r: _replays_to(out, r, grid) for r in ('run1-repaired', 'run2')} if replay else {}
 
     first = bags.read_results(out / 'run1-repaired')
     second = bags.read_results(out / 'run2')
@@ -205,6 +259,7 @@ def run(
         'wear_by_hour_mm3': per_hour,
         'rss_mb': rss,
         'wall_s': wall,
+        'replay_wear_difference': replayed,
     }
 
 
@@ -215,7 +270,9 @@ def table(r: dict[str, Any]) -> str:
         f'{r["answered"]} answers recorded ({r["solved"]} solved), {r["missing"]} missing from '
         f"the record, {r['unrecorded']} of them lost with the killed recording's last chunk, "
         f'{r["duplicated"]} duplicated, {r["superseded"]} superseded; '
-        f'wall {r["wall_s"]:.0f} s, node memory {min(r["rss_mb"]):.0f}-{max(r["rss_mb"]):.0f} MB',
+        f'wall {r["wall_s"]:.0f} s, node memory {min(r["rss_mb"]):.0f}-{max(r["rss_mb"]):.0f} MB; '
+        f'replayed, the wear of each recording differs by at most '
+        + ', '.join(f'{v:.1e} ({k})' for k, v in r.get('replay_wear_difference', {}).items()),
         '',
         '| activity | stretches | samples | wear, mm^3 | share |',
         '|---|---|---|---|---|',

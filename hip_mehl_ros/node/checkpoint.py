@@ -11,6 +11,8 @@ A recording of a node that resumed from a checkpoint keeps that checkpoint besid
 from __future__ import annotations
 
 import json
+import os
+import shutil
 import zipfile
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -56,6 +58,22 @@ def save(path: Path, cp: Checkpoint) -> None:
     }
     arrays: dict[str, Any] = {**cp.state.to_arrays(), _META: np.array(json.dumps(meta))}
     write_atomically(path, lambda f: np.savez(f, **arrays))
+
+
+def rotate(path: Path, keep: int) -> None:
+    """Before a new checkpoint at ``path``: keep the last ``keep`` ones as ``path.1`` (the
+    newest) ... ``path.keep``, the oldest dropped (raises OSError when it cannot)."""
+    if keep < 1 or not path.exists():
+        return
+    older = [path.with_name(f'{path.name}.{k}') for k in range(1, keep + 1)]
+    older[-1].unlink(missing_ok=True)
+    for new, old in zip(older[-2::-1], older[:0:-1], strict=True):
+        if new.exists():
+            os.replace(new, old)
+    try:  # a new checkpoint replaces the file, not its content: a link keeps the old one
+        os.link(path, older[0])
+    except OSError:
+        shutil.copy2(path, older[0])
 
 
 def load(path: Path) -> Checkpoint:

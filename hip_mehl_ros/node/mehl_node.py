@@ -276,6 +276,7 @@ class MehlNode(Node):
             return
         cp = self._stream.checkpoint(self.config())
         try:
+            checkpoint.rotate(self._checkpoint, int(self.get_parameter('checkpoint_keep').value))
             checkpoint.save(self._checkpoint, cp)
         except OSError as exc:
             self.get_logger().error(f'{self._checkpoint}: checkpoint not written ({exc})')

@@ -53,6 +53,7 @@ NODE_DEFAULTS: dict[str, Any] = {
     'max_dt': 0.25,
     'checkpoint': '',
     'checkpoint_every': 70,
+    'checkpoint_keep': 0,
     'input_frame': 'hip',
     'max_load': 20000.0,
     'rest_omega': 0.05,
@@ -66,7 +67,8 @@ NODE_DEFAULTS: dict[str, Any] = {
 sample (s), the gait period used for the annual wear projection (s), the most paired
 samples that may wait for the solver, the longest gap between samples (s) still taken
 as one time step (a longer one is a dropout: the step after it uses ``first_dt``), the
-checkpoint file (empty: none) with the number of steps between its writes, the frame_id the
+checkpoint file (empty: none) with the number of steps between its writes and of older ones
+kept beside it (``FILE.1`` the newest of them), the frame_id the
 inputs must carry, and the largest load magnitude taken (N; about 8 times a heavy person's
 weight, above the hip's in-vivo peaks of 2.5-9 times body weight): a sample beyond it is
 answered with an error and leaves the state alone; and what is a rest for the walking
@@ -95,6 +97,10 @@ NODE_CHECKS: dict[str, tuple[Callable[[Any], bool], str]] = {
     'cycle_period': (lambda v: _seconds(v) and v > 0, 'a positive number of seconds'),
     'max_backlog': (_count, 'a positive number of samples'),
     'checkpoint_every': (_count, 'a positive number of samples'),
+    'checkpoint_keep': (
+        lambda v: isinstance(v, int) and 0 <= v <= 100,
+        'a number of older checkpoints from 0 to 100',
+    ),
     'max_load': (lambda v: _seconds(v) and v > 0, 'a positive force in newtons'),
     'rest_omega': (lambda v: _seconds(v) and v > 0, 'a positive angular speed in rad/s'),
     'rest_duration': (lambda v: _seconds(v) and v > 0, 'a positive number of seconds'),
@@ -121,6 +127,8 @@ NODE_DESCRIPTIONS: dict[str, str] = {
     'max_dt': 'Longest gap between samples taken as one time step (s); longer is a dropout.',
     'checkpoint': 'Checkpoint file of the whole state (empty: none); resumed when it exists.',
     'checkpoint_every': 'Steps between checkpoint writes.',
+    'checkpoint_keep': 'Older checkpoints kept beside it as FILE.1 (the last) ... FILE.k, so '
+    'that a recording killed hard can be resumed from one it holds whole.',
     'input_frame': 'The frame_id the inputs must carry.',
     'max_load': 'Largest load magnitude taken (N); a sample beyond it is answered with an error.',
     'rest_omega': 'Angular speed below which the head rests, for the walking projection (rad/s).',

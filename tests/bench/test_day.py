@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from bench.day import EVERY, run
+from bench.day import EVERY, KEEP, run
 
 
 def test_a_killed_and_resumed_day_solves_every_sample_once(tmp_path: Path) -> None:
@@ -17,11 +17,13 @@ def test_a_killed_and_resumed_day_solves_every_sample_once(tmp_path: Path) -> No
     assert r['final_checkpoint_steps'] == n
     # the record: run1's answers up to its checkpoint, run2's after; none twice, none failed
     assert r['duplicated'] == 0 and r['solved'] == r['answered']
-    # what the record misses is the killed recording's last chunk (at most about a second
-    # of answers before the checkpoint), nothing else
-    assert r['missing'] == r['unrecorded'] <= 4 * EVERY + 200
+    # the resume went back to a kept checkpoint the killed recording holds whole: nothing
+    # is missing; the answers after it that the recording kept are superseded by run2's
+    assert r['missing'] == r['unrecorded'] == 0 and r['superseded'] <= KEEP * EVERY
     total = sum(r['wear_by_activity_mm3'].values())
     assert total == pytest.approx(r['wear_mm3'], rel=1e-12)
     assert total == pytest.approx(sum(r['wear_by_hour_mm3']), rel=1e-12)
     assert r['wear_by_activity_mm3']['walk slow'] > 0 and r['wear_by_activity_mm3']['lying'] >= 0
+    # each recording replays to its own wear (from rest, and from the kept checkpoint)
+    assert all(v <= 1e-9 for v in r['replay_wear_difference'].values())
     assert len(r['rss_mb']) >= 2 and max(r['rss_mb']) < 1.5 * min(r['rss_mb'])  # flat

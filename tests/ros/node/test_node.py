@@ -400,6 +400,27 @@ def test_the_checkpoint_is_written_every_checkpoint_every_steps(context, spinner
     assert checkpoint.load(path).steps == 3
 
 
+def test_older_checkpoints_are_kept_beside_the_last(context, spinner, tmp_path) -> None:
+    from hip_mehl_ros.node import checkpoint
+
+    path = tmp_path / 'live.npz'
+    cp = [
+        Parameter('checkpoint', value=str(path)),
+        Parameter('checkpoint_every', value=1),
+        Parameter('checkpoint_keep', value=2),
+    ]
+    node = MehlNode(context=context, parameter_overrides=[*GRID, *cp])
+    stamps = [1_000_000_000 + k * 15_700_000 for k in range(4)]
+    _answers(context, spinner, node, stamps)
+    try:  # the checkpoint is written after the answer is published
+        spinner.until(lambda: path.exists() and checkpoint.load(path).steps == 4)
+        assert checkpoint.load(tmp_path / 'live.npz.1').steps == 3
+        assert checkpoint.load(tmp_path / 'live.npz.2').steps == 2
+        assert not (tmp_path / 'live.npz.3').exists()
+    finally:
+        node.destroy_node()
+
+
 def test_a_checkpoint_of_other_parameters_is_refused(context, tmp_path) -> None:
     from hip_mehl_ros.errors import HipMehlError
 
@@ -426,6 +447,8 @@ def test_parameters_are_validated_with_a_reason(context) -> None:
         assert not r.successful and 'max_backlog = 0: must be a positive' in r.reason
         r = node.set_parameters([Parameter('checkpoint_every', value=0)])[0]
         assert not r.successful and 'checkpoint_every = 0: must be a positive' in r.reason
+        r = node.set_parameters([Parameter('checkpoint_keep', value=-1)])[0]
+        assert not r.successful and 'checkpoint_keep = -1: must be a number of older' in r.reason
         r = node.set_parameters([Parameter('checkpoint', value='/tmp/x.npz')])[0]
         assert not r.successful and 'read-only' in r.reason
         r = node.set_parameters([Parameter('max_dt', value=0.0)])[0]
