@@ -228,13 +228,12 @@ def run(
     order = np.argsort(t_ns, kind='stable')
     t_ns, converged, wear = t_ns[order], converged[order], wear[order]
     activity = np.array(day.activity())
-    index = np.searchsorted(stamps_ns, t_ns)
-    known = (index < n) & (stamps_ns[np.minimum(index, n - 1)] == t_ns)
+    at = np.minimum(np.searchsorted(stamps_ns, t_ns), n - 1)  # the day's sample of each answer
+    known = stamps_ns[at] == t_ns
     per: dict[str, float] = {}
     for name in sorted(set(activity)):
-        mask = known & (activity[np.minimum(index, n - 1)] == name)
-        per[name] = float(np.nansum(wear[mask])) * 1e9
-    hours = (day.t[np.minimum(index, n - 1)] // 3600).astype(int)
+        per[name] = float(np.nansum(wear[known & (activity[at] == name)])) * 1e9
+    hours = (day.t[at] // 3600).astype(int)
     per_hour = [float(np.nansum(wear[known & (hours == h)])) * 1e9 for h in range(hours.max() + 1)]
     unique = len(set(t_ns.tolist()))
     return {

@@ -20,8 +20,7 @@ so ``G`` is the face's conductance gap cubed and ``H`` its Couette gap. For two 
 ``G = 2 a^2 b^2 / (a + b)`` and ``H = 2 a b / (a + b)`` (the harmonic mean), which equal the
 face means to second order in ``b - a``: a discretisation of the same equation, converging
 to the same limit. :func:`segment` gives them with their derivatives in the two nodes'
-``h0``; :func:`factors` the ratios to the face means that the rows multiply their face
-means by (so that density, viscosity and velocity keep their face means). Given the node
+``h0``. Given the node
 film ``h`` instead of ``h0`` (no node below ``Delta_b``), the rule is the harmonic means.
 docs/physics.md measures both on the plateau case.
 """
@@ -97,28 +96,3 @@ def segment(h0_1: Array, h0_2: Array, Db: float) -> Segment:
         (np.where(swap, dG_hi, dG_lo), np.where(swap, dG_lo, dG_hi)),
         (np.where(swap, dH_hi, dH_lo), np.where(swap, dH_lo, dH_hi)),
     )
-
-
-class Factors(NamedTuple):
-    """The segment rule over the face means of the node gaps, per face, with derivatives in
-    each end node's ``h0`` (per m)."""
-
-    f: Array
-    """``G / mean(h^3)``, the factor on the face mean of the Poiseuille coefficient."""
-    u: Array
-    """``H / mean(h)``, the factor on the face mean of the Couette coefficient."""
-    df: tuple[Array, Array]
-    du: tuple[Array, Array]
-
-
-def factors(h0_1: Array, h0_2: Array, Db: float) -> Factors:
-    """:class:`Factors` between nodes with ``h0`` ``h0_1`` and ``h0_2`` (m)."""
-    sg = segment(h0_1, h0_2, Db)
-    h1, h2 = np.maximum(h0_1, Db), np.maximum(h0_2, Db)
-    m3, m1 = 0.5 * (h1**3 + h2**3), 0.5 * (h1 + h2)
-    kf, ku = sg.G / m3, sg.H / m1
-    dm3 = (np.where(h0_1 > Db, 1.5 * h1 * h1, 0.0), np.where(h0_2 > Db, 1.5 * h2 * h2, 0.0))
-    dm1 = (np.where(h0_1 > Db, 0.5, 0.0), np.where(h0_2 > Db, 0.5, 0.0))
-    df = (sg.dG[0] / m3 - kf * dm3[0] / m3, sg.dG[1] / m3 - kf * dm3[1] / m3)
-    du = (sg.dH[0] / m1 - ku * dm1[0] / m1, sg.dH[1] / m1 - ku * dm1[1] / m1)
-    return Factors(kf, ku, df, du)

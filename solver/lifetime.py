@@ -148,18 +148,24 @@ class History:
         """The age of each record, years (cycles over :attr:`cycles_per_year`)."""
         return np.array([r.cycles for r in self.records]) / self.cycles_per_year
 
+    def first_year_rate(self) -> float:
+        """The mean wear rate over the first year, m^3/year (the volume at one year less the
+        first record's); nan for a history shorter than a year."""
+        years = self.years()
+        if years.size < 2 or years[-1] < 1.0:
+            return math.nan
+        volume = np.array([r.volume for r in self.records])
+        return float(np.interp(1.0, years, volume)) - float(volume[0])
+
     def departure_year(self, tol: float = DEPARTURE) -> float:
         """The first age at which the annual wear rate (the measured cycle's wear times
         :attr:`cycles_per_year`) differs from the first year's mean rate by more than
         ``tol`` (relative), years, interpolated between records; nan if it never does or
         the history is shorter than a year."""
-        years = self.years()
-        volume = np.array([r.volume for r in self.records])
-        if years.size < 2 or years[-1] < 1.0:
-            return math.nan
-        first = float(np.interp(1.0, years, volume)) - volume[0]
+        first = self.first_year_rate()
         if not first > 0:
             return math.nan
+        years = self.years()
         rate = np.array([r.cycle_wear for r in self.records]) * self.cycles_per_year
         off = np.abs(rate / first - 1.0) - tol
         for k in np.flatnonzero(off > 0):
@@ -186,9 +192,10 @@ def _record(row: Array) -> Record:
     )
 
 
-def contact_area(P: Parameters, s: Solver, r: StepResult) -> float:
-    """The area of the cup in contact (p_c > 0) at a step, m^2."""
-    return float(np.sum(area_weights(s.grid, P.cup_radius)[r.contact_pressure > 0.0]))
+def contact_area(P: Parameters, s: Solver, results: list[StepResult]) -> float:
+    """The largest area of the cup in contact (p_c > 0) over the steps ``results``, m^2."""
+    A = area_weights(s.grid, P.cup_radius)
+    return max(float(np.sum(A[r.contact_pressure > 0.0])) for r in results)
 
 
 def volume(P: Parameters, s: Solver, u_w: Array) -> float:
@@ -315,7 +322,7 @@ def lifetime(
             volume=volume(P, s, u_w),
             penetration=float(np.max(u_w)),
             cycle_wear=float(sum(r.wear_volume_increment for r in results)),
-            contact_area=max(contact_area(P, s, r) for r in results),
+            contact_area=contact_area(P, s, results),
             p_max=max(r.p_max for r in results),
             played=played + 1,
             settled=settled,

@@ -25,7 +25,7 @@ from hip_mehl_ros.analysis.figures import pyplot
 from hip_mehl_ros.analysis.wear_rate import gait_of_bag, progress_lines, wear_rate
 from hip_mehl_ros.errors import HipMehlError
 from hip_mehl_ros.files import write_atomically, write_text_atomically
-from solver import Parameters, Solver
+from solver import Parameters
 from solver.activity import Profile
 from solver.gait.cycle import BODY_WEIGHT_SUBJECT01
 from solver.lifetime import DEPTH_STEP, SETTLE, History, lifetime
@@ -74,16 +74,9 @@ class Lifetime:
     def keep_maps(self) -> None:
         """Keep the depth of the first record at or past each age of :data:`MAP_YEARS`."""
         years = self.history.years()
-        if not years.size:
-            return
-        if years[-1] >= min(MAP_YEARS) or not self.maps:
-            for age in MAP_YEARS:
-                if age not in self.maps and years[-1] >= age:
-                    self.maps[age] = (float(years[-1]), self._depth())
-
-    def _depth(self) -> np.ndarray:
-        """The wear depth of the last record's cup, m."""
-        return self.history.depth.copy()
+        for age in MAP_YEARS:
+            if age not in self.maps and years.size and years[-1] >= age:
+                self.maps[age] = (float(years[-1]), self.history.depth.copy())
 
     def save(self, path: Path) -> None:
         arrays: dict[str, Any] = dict(self.history.to_arrays())
@@ -125,7 +118,7 @@ class Lifetime:
         h = self.history
         rec = h.records
         years = h.years()
-        first = _first_year_rate(h)
+        first = h.first_year_rate() * 1e9
         depart = h.departure_year()
         return {
             **self.run.to_json(),
@@ -165,7 +158,7 @@ class Lifetime:
                 f'{x.contact_area * 1e6:12.1f}  {x.p_max / 1e6:9.2f}  '
                 f'{x.cycle_wear * h.cycles_per_year * 1e9:14.2f}'
             )
-        first, depart = _first_year_rate(h), h.departure_year()
+        first, depart = h.first_year_rate() * 1e9, h.departure_year()
         lines.append('')
         if not math.isnan(first):
             lines.append(f'first year:         {first:.2f} mm^3/year')
@@ -180,15 +173,6 @@ class Lifetime:
         if not all(x.settled for x in h.records):
             lines.append('warning:            a periodic solve did not settle (see --json)')
         return '\n'.join(lines)
-
-
-def _first_year_rate(h: History) -> float:
-    """The mean wear rate over the first year, mm^3/year (nan for a shorter history)."""
-    years = h.years()
-    if years.size < 2 or years[-1] < 1.0:
-        return math.nan
-    volume = np.array([r.volume for r in h.records])
-    return float(np.interp(1.0, years, volume) - volume[0]) * 1e9
 
 
 def activity_of(
@@ -253,18 +237,15 @@ def run(
     else:
         activity, name = activity_of(bag, profile, P, cache, progress)
         the_run = Run(str(bag), setting, depth_step, order, activity, cycles_per_year, name, settle)
-    state = Lifetime(the_run, before.history if before else History((), Solver(P).state))
-    if before is not None:
-        state.maps = before.maps
+    maps = before.maps if before is not None else {}
     out.mkdir(parents=True, exist_ok=True)
 
     def keep(h: History) -> None:
-        state.history = h
-        state.keep_maps()
-        state.save(saved)
+        life = Lifetime(the_run, h, maps)
+        life.keep_maps()
+        life.save(saved)
 
-    say = progress_lines(progress)
-    state.history = lifetime(
+    history = lifetime(
         P,
         gait,
         years * the_run.activity * the_run.cycles_per_year,
@@ -274,12 +255,13 @@ def run(
         activity=the_run.activity,
         cycles_per_year=the_run.cycles_per_year,
         resume=before.history if before and before.history.records else None,
-        progress=say,
+        progress=progress_lines(progress),
         after_jump=keep,
     )
-    final = float(state.history.years()[-1])
-    if all(abs(y - final) > 1e-6 * max(final, 1.0) for y, _ in state.maps.values()):
-        state.maps[final] = (final, state._depth())
+    state = Lifetime(the_run, history, maps)
+    final = float(history.years()[-1])
+    if all(abs(y - final) > 1e-6 * max(final, 1.0) for y, _ in maps.values()):
+        maps[final] = (final, history.depth.copy())
     state.save(saved)
     write_text_atomically(out / 'lifetime.json', json.dumps(state.to_json(), indent=1) + '\n')
     figure(state, out / 'lifetime.png', P)

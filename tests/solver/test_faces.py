@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from solver.faces import factors, segment
+from solver.faces import segment
 
 DB = 30e-9
 
@@ -33,7 +33,7 @@ def test_the_face_gaps_are_the_integrals_of_the_clipped_linear_gap(a: float, b: 
 def test_the_derivatives_are_those_of_the_integrals() -> None:
     rng = np.random.default_rng(3)
     a, b = rng.uniform(-1e-6, 3e-6, 500), rng.uniform(-1e-6, 3e-6, 500)
-    sg, fa = segment(a, b, DB), factors(a, b, DB)
+    sg = segment(a, b, DB)
     for k in (0, 1):
         da = 1e-13 * np.ones(500) if k == 0 else np.zeros(500)
         db = 1e-13 * np.ones(500) if k == 1 else np.zeros(500)
@@ -44,20 +44,15 @@ def test_the_derivatives_are_those_of_the_integrals() -> None:
         ):
             scale = np.abs(getattr(sg, name)) / np.maximum(np.abs(a if k == 0 else b), DB)
             assert np.max(np.abs(fd - exact) / (np.abs(fd) + scale)) < 1e-5, name
-        fup, fdn = factors(a + da, b + db, DB), factors(a - da, b - db, DB)
-        for fd, exact, value in (
-            ((fup.f - fdn.f) / 2e-13, fa.df[k], fa.f),
-            ((fup.u - fdn.u) / 2e-13, fa.du[k], fa.u),
-        ):
-            scale = np.abs(value) / np.maximum(np.abs(a if k == 0 else b), DB)
-            assert np.max(np.abs(fd - exact) / (np.abs(fd) + scale)) < 1e-5
 
 
 def test_on_a_smooth_film_the_rule_is_the_face_mean_to_second_order() -> None:
-    """Two open nodes ``h (1 -+ eps)``: the factors differ from 1 by ``O(eps^2)``."""
+    """Two open nodes ``h (1 -+ eps)``: the gaps over the face means differ from 1 by
+    ``O(eps^2)``."""
     eps = np.array([0.1, 0.05, 0.025])
-    fa = factors(1e-6 * (1.0 - eps), 1e-6 * (1.0 + eps), DB)
-    for dev in (1.0 - fa.f, 1.0 - fa.u):
+    a, b = 1e-6 * (1.0 - eps), 1e-6 * (1.0 + eps)
+    sg = segment(a, b, DB)
+    for dev in (1.0 - sg.G / (0.5 * (a**3 + b**3)), 1.0 - sg.H / (0.5 * (a + b))):
         order = np.log2(dev[:-1] / dev[1:])
         assert np.all(np.abs(order - 2.0) < 0.05)
 
@@ -65,7 +60,6 @@ def test_on_a_smooth_film_the_rule_is_the_face_mean_to_second_order() -> None:
 def test_across_the_edge_the_face_conducts_as_its_thin_part() -> None:
     """Half the segment in contact: the mean of h^3 is the open node's half, the rule
     about Delta_b^3 / (its share): two thousand times less for a 1.2 um open node."""
-    fa = factors(np.array([-1.2e-6]), np.array([1.2e-6]), DB)
-    assert fa.f[0] < 1e-3
     sg = segment(np.array([-1.2e-6]), np.array([1.2e-6]), DB)
+    assert sg.G[0] / (0.5 * (DB**3 + 1.2e-6**3)) < 1e-3
     assert 1.0 < sg.G[0] / DB**3 < 2.5

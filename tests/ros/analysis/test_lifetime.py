@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from hip_mehl_ros.cli import main
+from tests.ros.analysis.profiles import TWO_BINS as PROFILE
 
 BAG = Path(__file__).parents[3] / 'bags' / 'subject01-1cycle'
 FAST = ['--grid', '13x13', '--continuous', '--param', 'wear_factor=1e-14', '--quiet']
@@ -52,20 +53,6 @@ def test_a_run_of_another_setting_is_refused_by_name(tmp_path: Path) -> None:
     assert rc == 2 and '--years -1.0' in err
 
 
-PROFILE = """
-name = "short bouts"
-source = "test"
-[[bout]]
-cycles = [2, 4]
-value = 3
-probability = 1.0
-[[rest]]
-seconds = [10, 40]
-value = 20
-probability = 1.0
-"""
-
-
 def test_a_profile_makes_a_year_the_cycles_of_its_wear(tmp_path: Path) -> None:
     """A year of bouts and rests wears what 1e6 cycles wear walked so, the run-in after
     each rest included: its ratio to continuous walking (as ``wear-rate`` finds it) sets the
@@ -85,6 +72,6 @@ def test_a_profile_makes_a_year_the_cycles_of_its_wear(tmp_path: Path) -> None:
         assert main([*rate_argv, '--quiet', '--out', str(tmp_path / 'r.png')]) == 0
     rate = json.loads(buf.getvalue())
     ratio = rate['rate_mm3_per_year'] / rate['continuous_mm3_per_year']
-    assert life['profile'] == 'short bouts' and life['activity'] == pytest.approx(ratio)
+    assert life['profile'] == 'two bins' and life['activity'] == pytest.approx(ratio)
     assert life['cycles_per_year_of_walking'] == pytest.approx(ratio * 1e6)
     assert life['cycles'][-1] == pytest.approx(0.0003 * ratio * 1e6)

@@ -10,20 +10,9 @@ import pytest
 from hip_mehl_ros.analysis.wear_rate import coarser
 from hip_mehl_ros.cli import main
 from solver import Parameters
+from tests.ros.analysis.profiles import TWO_BINS as PROFILE
 
 BAG = Path(__file__).parents[3] / 'bags' / 'subject01-1cycle'
-PROFILE = """
-name = "two bins"
-source = "test"
-[[bout]]
-cycles = [2, 4]
-value = 3
-probability = 1.0
-[[rest]]
-seconds = [10, 40]
-value = 20
-probability = 1.0
-"""
 ARGS = ['--grid', '13x13', '--substeps', '1', '--cycles', '2']
 
 
