@@ -219,14 +219,12 @@ def run(
     before = Lifetime.load(saved) if saved.exists() and not fresh else None
     if before is not None:
         r = before.run
-        if (
-            r.setting != setting
-            or r.bag != str(bag)
-            or (r.depth_step, r.order)
-            != (
-                depth_step,
-                order,
-            )
+        if (r.setting, r.bag, r.depth_step, r.order, r.settle) != (
+            setting,
+            str(bag),
+            depth_step,
+            order,
+            settle,
         ):
             msg = (
                 f'--out {out} holds a lifetime run of another bag or setting ({r.bag}, '

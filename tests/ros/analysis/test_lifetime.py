@@ -11,7 +11,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from hip_mehl_ros.analysis.lifetime import run
 from hip_mehl_ros.cli import main
+from hip_mehl_ros.errors import HipMehlError
+from solver import Parameters, settings
+from solver.settings import parse_grid
 from tests.ros.analysis.profiles import TWO_BINS as PROFILE
 
 BAG = Path(__file__).parents[3] / 'bags' / 'subject01-1cycle'
@@ -49,6 +53,9 @@ def test_a_run_of_another_setting_is_refused_by_name(tmp_path: Path) -> None:
     assert _lifetime(tmp_path, 0.0003)[0] == 0
     rc, _, err = _lifetime(tmp_path, 0.0003, '--param', 'cavitation=reynolds')
     assert rc == 2 and 'another bag or setting' in err and '--fresh' in err
+    P = Parameters(**{**settings.DEFAULT, **parse_grid('13x13'), 'wear_factor': 1e-14})
+    with pytest.raises(HipMehlError, match='another bag or setting'):  # settled otherwise
+        run(BAG, P, years=0.0003, cycles_per_year=1e6, profile=None, out=tmp_path, settle=0)
     rc, _, err = _lifetime(tmp_path / 'x', -1.0)
     assert rc == 2 and '--years -1.0' in err
 
