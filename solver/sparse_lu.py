@@ -223,23 +223,67 @@ def _substitute(
     B: Array,
     out: Array,
 ) -> None:  # pragma: no cover - compiled
-    """``out[perm] = U^-1 L^-1 B[perm]`` for ``B`` and ``out`` (m, k)."""
+    """``out[perm] = U^-1 L^-1 B[perm]`` for ``B`` and ``out`` (m, k): four columns at a
+    time in registers (one pass over the factors for the four), the rest one by one; each
+    entry's sum in the same order either way."""
     m, k = B.shape
     X = np.empty((m, k))
     for i in range(m):
         for c in range(k):
             X[i, c] = B[perm[i], c]
+    c = 0
+    while c + 4 <= k:
+        _substitute4(indptr, indices, diag, v, X, c)
+        c += 4
+    while c < k:
+        _substitute1(indptr, indices, diag, v, X, c)
+        c += 1
     for i in range(m):
-        for p in range(indptr[i], diag[i]):
-            j = indices[p]
-            for c in range(k):
-                X[i, c] -= v[p] * X[j, c]
-    for i in range(m - 1, -1, -1):
-        for p in range(diag[i] + 1, indptr[i + 1]):
-            j = indices[p]
-            for c in range(k):
-                X[i, c] -= v[p] * X[j, c]
-        d = v[diag[i]]
         for c in range(k):
-            X[i, c] /= d
             out[perm[i], c] = X[i, c]
+
+
+@numba.njit(cache=True)
+def _substitute1(
+    indptr: Unsigned, indices: Unsigned, diag: Unsigned, v: Array, X: Array, c: int
+) -> None:  # pragma: no cover - compiled
+    """Forward and back substitution of the column ``c`` of ``X`` (m, k), in place."""
+    m = X.shape[0]
+    for i in range(m):
+        s = X[i, c]
+        for p in range(indptr[i], diag[i]):
+            s -= v[p] * X[indices[p], c]
+        X[i, c] = s
+    for i in range(m - 1, -1, -1):
+        s = X[i, c]
+        for p in range(diag[i] + 1, indptr[i + 1]):
+            s -= v[p] * X[indices[p], c]
+        X[i, c] = s / v[diag[i]]
+
+
+@numba.njit(cache=True)
+def _substitute4(
+    indptr: Unsigned, indices: Unsigned, diag: Unsigned, v: Array, X: Array, c: int
+) -> None:  # pragma: no cover - compiled
+    """Forward and back substitution of the columns ``c`` to ``c + 3`` of ``X`` (m, k), in
+    place."""
+    m = X.shape[0]
+    for i in range(m):
+        s0, s1, s2, s3 = X[i, c], X[i, c + 1], X[i, c + 2], X[i, c + 3]
+        for p in range(indptr[i], diag[i]):
+            j, a = indices[p], v[p]
+            s0 -= a * X[j, c]
+            s1 -= a * X[j, c + 1]
+            s2 -= a * X[j, c + 2]
+            s3 -= a * X[j, c + 3]
+        X[i, c], X[i, c + 1], X[i, c + 2], X[i, c + 3] = s0, s1, s2, s3
+    for i in range(m - 1, -1, -1):
+        s0, s1, s2, s3 = X[i, c], X[i, c + 1], X[i, c + 2], X[i, c + 3]
+        for p in range(diag[i] + 1, indptr[i + 1]):
+            j, a = indices[p], v[p]
+            s0 -= a * X[j, c]
+            s1 -= a * X[j, c + 1]
+            s2 -= a * X[j, c + 2]
+            s3 -= a * X[j, c + 3]
+        d = v[diag[i]]
+        X[i, c], X[i, c + 1], X[i, c + 2], X[i, c + 3] = s0 / d, s1 / d, s2 / d, s3 / d

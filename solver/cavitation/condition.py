@@ -255,12 +255,16 @@ class MassConserving:
             return Step(_solution(p, np.asarray(n_target, dtype=float), st, fb), r_new, None)
         start = start_of(s, N_ref, w, dt)
         p0, r0 = unsigned(start.pressure)
-        # the predicted eccentricity, then the dry contact of the load: the head where the
-        # contact alone carries it (a load that returns after an unloaded spell finds the
-        # head off the wall, where the film resists its motion in one direction only and
-        # the Newton from the prediction can stall)
-        trials = (start.trials[0], dry_position(P, N_ref))
-        for i, n0 in enumerate(trials):
+        # the predicted eccentricity, then (made only when that fails) the dry contact of
+        # the load: the head where the contact alone carries it (a load that returns after
+        # an unloaded spell finds the head off the wall, where the film resists its motion
+        # in one direction only and the Newton from the prediction can stall)
+        trials: tuple[Callable[[], Array], ...] = (
+            lambda: start.trials[0],
+            lambda: dry_position(P, N_ref),
+        )
+        for i, trial in enumerate(trials):
+            n0 = trial()
             try:
                 p, r_new, n, st, fb = sphere.solve_step(
                     P,

@@ -16,10 +16,12 @@ system then has one unknown a node, on the pattern of the mass balance alone.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple, TypeVar
 
+import numba
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
@@ -45,13 +47,24 @@ CORNER = 1.0 - 1.0 / np.sqrt(2.0)
 def fischer_burmeister(a: Array, b: Array) -> tuple[Array, Array, Array]:
     """``phi(a, b) = a + b - sqrt(a^2 + b^2)`` and its partials ``(phi, dphi/da, dphi/db)``,
     elementwise; at ``a = b = 0`` both partials are :data:`CORNER`."""
-    rho = np.hypot(a, b)
-    phi = a + b - rho
-    corner = rho == 0.0
-    safe = np.where(corner, 1.0, rho)
-    da = np.where(corner, CORNER, 1.0 - a / safe)
-    db = np.where(corner, CORNER, 1.0 - b / safe)
+    A, B = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    phi, da, db = np.empty(A.shape), np.empty(A.shape), np.empty(A.shape)
+    _fischer_burmeister(A.ravel(), B.ravel(), phi.ravel(), da.ravel(), db.ravel(), CORNER)
     return phi, da, db
+
+
+@numba.njit(cache=True, nogil=True)
+def _fischer_burmeister(
+    a: Array, b: Array, phi: Array, da: Array, db: Array, corner: float
+) -> None:  # pragma: no cover - compiled
+    """:func:`fischer_burmeister` into ``phi``, ``da``, ``db`` (all (n,))."""
+    for q in range(a.size):
+        rho = math.hypot(a[q], b[q])
+        phi[q] = a[q] + b[q] - rho
+        if rho == 0.0:
+            da[q], db[q] = corner, corner
+        else:
+            da[q], db[q] = 1.0 - a[q] / rho, 1.0 - b[q] / rho
 
 
 class Reduction(NamedTuple):

@@ -96,21 +96,9 @@ def rows_d_dn(grid: Grid, R: float, dt: float, state: LocalState, p: Array, r: A
     coefficients; the upwind side of each face is the flow's)."""
     c, d = state.coeffs, state.d_dn()
     out = np.empty((3, grid.theta.size - 2, grid.phi.size - 2))
-    zero = np.zeros(grid.shape)
-    for k in range(3):
-        _rows(
-            *_geometry(grid, R, dt),
-            d.f[k],
-            d.u_theta[k],
-            d.u_phi[k],
-            d.u_t[k],
-            c.u_theta,
-            c.u_phi,
-            zero,
-            p,
-            r,
-            out[k],
-        )
+    _rows_d_dn(
+        *_geometry(grid, R, dt), d.f, d.u_theta, d.u_phi, d.u_t, c.u_theta, c.u_phi, p, r, out
+    )
     return np.ascontiguousarray(out.reshape(3, -1).T)
 
 
@@ -203,6 +191,37 @@ def _rows(  # type: ignore[no-untyped-def]
             div = (F_s - F_n) / w_t[i] + (F_e - F_w) / w_p[j]
             squeeze = R * si * (u_t[i, j] * (1.0 - r[i, j]) - before[i, j]) / dt
             out[i - 1, j - 1] = si * (q_s - q_n) + (q_e - q_w) - R * si * (div + squeeze)
+
+
+@_jit
+def _rows_d_dn(  # type: ignore[no-untyped-def]
+    s, a_n, a_s, a_w, a_e, R, dt, w_t, w_p, df, du_theta, du_phi, du_t, v_theta, v_phi, p, r, out
+):
+    """:func:`_rows` of the three derivatives ``df[k]``, ... (3, nt, np) into ``out[k]``
+    (3, nt-2, np-2), with no content before (the rows are linear in the coefficients)."""
+    zero = np.zeros(p.shape)
+    for k in range(3):
+        _rows(
+            s,
+            a_n,
+            a_s,
+            a_w,
+            a_e,
+            R,
+            dt,
+            w_t,
+            w_p,
+            df[k],
+            du_theta[k],
+            du_phi[k],
+            du_t[k],
+            v_theta,
+            v_phi,
+            zero,
+            p,
+            r,
+            out[k],
+        )
 
 
 @_jit

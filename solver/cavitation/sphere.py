@@ -24,9 +24,9 @@ from solver.cavitation.fbns import (
     Projection,
     damped_update,
     fischer_burmeister,
-    reduction,
 )
 from solver.cavitation.fbns import solve as fb_solve
+from solver.cavitation.reduced import assemble
 from solver.cavitation.rows import content as content
 from solver.cavitation.rows import fluid_mass as fluid_mass
 from solver.cavitation.rows import jacobians as jacobians
@@ -48,7 +48,7 @@ from solver.newton import (
     switch_points,
 )
 from solver.parameters import Parameters
-from solver.reynolds import load, load_derivatives, pattern_values
+from solver.reynolds import load, load_derivatives
 
 Array = NDArray[np.float64]
 
@@ -73,7 +73,8 @@ def reduced_direction(
     db: Array,
 ) -> Array:
     """The Newton step of the bordered mass-conserving system, solved with one unknown a
-    node (:func:`solver.cavitation.fbns.reduction`) on the grid's 5-point pattern and its
+    node (:func:`solver.cavitation.fbns.reduction`, assembled by
+    :func:`solver.cavitation.reduced.assemble`) on the grid's 5-point pattern and its
     factorisation (:func:`solver.linear.factorize`), the load rows by their Schur
     complement as in :mod:`solver.coupled`. The same step as the whole system's, to
     round-off.
@@ -105,12 +106,7 @@ def reduced_direction(
     ConvergenceError
         The reduced matrix is exactly singular.
     """
-    red = reduction(phi, da, db, PRESSURE_SCALE)
-    vp, vr = pattern_values(Jp), pattern_values(Jr)
-    rows_, cols = grid.rows, grid.cols
-    K = vp * red.S_p[cols] + vr * red.S_r[cols]
-    m = M.size
-    b = -M - np.bincount(rows_, vp * red.a_p[cols] + vr * red.a_r[cols], minlength=m)
+    red, K, b = assemble(Jp, Jr, M, phi, da, db, PRESSURE_SCALE)
     try:
         factor = factorize(grid, K)
     except RuntimeError as exc:

@@ -54,6 +54,27 @@ def test_solves_match_a_dense_solve() -> None:
     assert np.array_equal(B, B0)  # the right side is not overwritten
 
 
+@pytest.mark.parametrize('k', [1, 3, 4, 6, 9])
+def test_solve_of_many_columns_is_each_column_solved(k: int) -> None:
+    """The substitution takes four columns at a time and the rest one by one: any number of
+    right sides gives each column's own solve, to the bit, in any order of the columns."""
+    rows, cols = _five_point_pattern(7, 9)
+    m = 63
+    rng = np.random.default_rng(8)
+    a = rng.normal(size=rows.size) + np.where(rows == cols, 6.0, 0.0)
+    lu, ok = sparse_lu.factorize(sparse_lu.symbolic(rows, cols, m), a)
+    assert ok
+    perm = rng.permutation(m)
+    B = rng.normal(size=(m, k))
+    X = lu.solve(B, perm)
+    for c in range(k):
+        assert np.array_equal(X[:, c], lu.solve(B[:, c], perm))
+    assert np.array_equal(X[:, ::-1], lu.solve(B[:, ::-1].copy(), perm))
+    F = sp.coo_matrix((a, (rows, cols)), shape=(m, m)).toarray()
+    inv = np.argsort(perm)  # F is A[perm][:, perm] of the A that is solved with
+    np.testing.assert_allclose(F[inv][:, inv] @ X, B, rtol=1e-12, atol=1e-12)
+
+
 @pytest.mark.parametrize('n', [np.array([0.1, 0.5, -0.2]), np.array([0.05, 1.1, 0.1])])
 def test_reynolds_jacobian_as_superlu_pivoted(n: np.ndarray) -> None:
     """Film and mixed film/contact Jacobians: the unpivoted factors solve as SuperLU's."""

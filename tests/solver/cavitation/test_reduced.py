@@ -1,0 +1,54 @@
+"""The one-pass assembly of the reduced mass-conserving Newton matrix: the bits of the array
+expressions it replaces, and the matrix of the reduction it stands for."""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from solver.cavitation.fbns import fischer_burmeister, reduction
+from solver.cavitation.reduced import assemble
+from solver.grid import make_grid
+from solver.reynolds import pattern_values, stencil_matrix
+
+
+def _case(seed: int) -> tuple:
+    """A 6 x 7 interior grid's stencils and rows, with film, cavity and corner nodes."""
+    grid = make_grid(8, 9)
+    rng = np.random.default_rng(seed)
+    Jp = rng.normal(size=(5, 6, 7)) * 1e-9
+    Jr = rng.normal(size=(5, 6, 7)) * 1e-3
+    M = rng.normal(size=42) * 1e-6
+    a = np.where(rng.uniform(size=42) < 0.5, rng.uniform(0.0, 2.0, 42), 0.0)
+    b = np.where(a == 0.0, rng.uniform(0.0, 1.0, 42), 0.0)
+    a[:3], b[:3] = 0.0, 0.0  # corners
+    b[3:6] = 1e-3  # both nonzero
+    phi, da, db = fischer_burmeister(a, b)
+    return grid, Jp, Jr, M, phi, da, db
+
+
+def test_the_bits_of_the_array_expressions() -> None:
+    for seed in range(3):
+        grid, Jp, Jr, M, phi, da, db = _case(seed)
+        red = reduction(phi, da, db, 1e6)
+        vp, vr = pattern_values(Jp), pattern_values(Jr)
+        K = vp * red.S_p[grid.cols] + vr * red.S_r[grid.cols]
+        b = -M - np.bincount(grid.rows, vp * red.a_p[grid.cols] + vr * red.a_r[grid.cols])
+        red2, K2, b2 = assemble(Jp, Jr, M, phi, da, db, 1e6)
+        assert all(np.array_equal(x, y) for x, y in zip(red, red2, strict=True))
+        assert np.array_equal(K, K2)
+        assert np.array_equal(b, b2)
+
+
+def test_the_reduced_matrix_is_the_columns_scaled() -> None:
+    """``K z = b`` is the balance ``A_p dp + A_r dr = -M`` with ``dp = S_p z + a_p`` and
+    ``dr = S_r z + a_r``: for any z the two sides agree."""
+    grid, Jp, Jr, M, phi, da, db = _case(7)
+    red, K, b = assemble(Jp, Jr, M, phi, da, db, 1e6)
+    assert np.any(red.S_p == 1.0) and np.any(red.S_r == 1.0)  # both kinds of node kept
+    Ap, Ar = stencil_matrix(grid, Jp), stencil_matrix(grid, Jr)
+    Km = sp.csc_matrix((K, (grid.rows, grid.cols)), shape=(42, 42))
+    z = np.random.default_rng(8).normal(size=42)
+    dp, dr = red.steps(z)
+    lhs = Ap @ dp + Ar @ dr + M
+    np.testing.assert_allclose(Km @ z - b, lhs, rtol=1e-12, atol=1e-12 * np.max(np.abs(lhs)))
