@@ -26,9 +26,11 @@ from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
 Index = NDArray[np.int64]
-Unsigned = NDArray[np.uint64]
+Unsigned = NDArray[np.uint32]
 """Index arrays of the compiled loops: unsigned, so that an index needs no test for a
-negative (wrap-around) value; about a quarter off the elimination at 41 x 41."""
+negative (wrap-around) value (about a quarter off the elimination at 41 x 41 against
+int64), and 32 bits wide, half the index traffic of 64 (a further fifth off; the factors
+of the largest static system hold about 1e5 entries)."""
 
 MAX_UNKNOWNS = 3600
 """Largest system factorised on the static pattern (60 x 60 interior nodes, about 1e5
@@ -68,7 +70,7 @@ class LU(NamedTuple):
         """
         B = np.asarray(b, dtype=float)
         x = np.empty_like(B)
-        order: Unsigned = (np.arange(B.shape[0]) if perm is None else perm).astype(np.uint64)
+        order: Unsigned = (np.arange(B.shape[0]) if perm is None else perm).astype(np.uint32)
         p = self.pattern
         _substitute(
             p.indptr,
@@ -115,7 +117,7 @@ def symbolic(rows: Index, cols: Index, m: int) -> Pattern:
     indices = c.astype(np.int64)
     diag_pos = np.flatnonzero(r == c).astype(np.int64)
     slots = np.searchsorted(r * m + c, rows * m + cols).astype(np.int64)
-    u = np.uint64
+    u = np.uint32
     return Pattern(indptr.astype(u), indices.astype(u), diag_pos.astype(u), slots)
 
 

@@ -1,12 +1,15 @@
-"""The reduced Newton matrix of the mass-conserving step, assembled in one pass.
+"""The compiled pieces of the mass-conserving Newton update.
 
 :func:`assemble` is :func:`solver.cavitation.fbns.reduction` followed by the reduced
 matrix and right-hand side of :func:`solver.cavitation.sphere.reduced_direction`, in one
 compiled loop over the nodes: the stencils ``Jp``, ``Jr`` go straight into the values of the
 grid's 5-point pattern (the order of :func:`solver.reynolds.pattern_values`) with the
-columns scaled, and each row's right-hand side is summed in that pattern order. The same
-arithmetic in the same order as the array expressions, so the same bits (tested), in about
-a third of their time at 41 x 41.
+columns scaled, and each row's right-hand side is summed in that pattern order.
+:func:`project` is the line search's projection of a trial point
+(:func:`solver.cavitation.sphere.bounded` with the switch points of
+:func:`solver.newton.switch_points` at the trial's eccentricity) in one loop. Both do the
+same arithmetic in the same order as the array expressions they stand for, so they give the
+same bits (tested), in about a third (a tenth) of their time at 41 x 41.
 """
 
 from __future__ import annotations
@@ -16,6 +19,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from solver.cavitation.fbns import Reduction
+from solver.newton import SWITCH_MARGIN
+from solver.parameters import Parameters
 
 Array = NDArray[np.float64]
 
@@ -99,3 +104,46 @@ def _assemble(  # type: ignore[no-untyped-def]
                 K[o4 + i * (b - 1) + j] = Jp[4, i, j] * S_p[c] + Jr[4, i, j] * S_r[c]
                 s += Jp[4, i, j] * a_p[c] + Jr[4, i, j] * a_r[c]
             rhs[q] = -M[q] - s
+
+
+def project(P: Parameters, x: Array, film: NDArray[np.bool_], r_hat: Array, u_w: Array) -> Array:
+    """A trial point ``x`` (p, r and n stacked: (2 m + 3,)) moved into the bounds of the
+    step, as :func:`solver.cavitation.sphere.bounded` moves it with the switch points at
+    its own eccentricity ``x[2 m:]``.
+
+    Parameters
+    ----------
+    film : (m,) bool array
+        The interior nodes in film at the iterate the trial is made from.
+    r_hat : (3, m) array
+        The interior nodes' unit normals.
+    u_w : (m,) array
+        The interior nodes' linear wear, m.
+
+    Returns
+    -------
+    (2 m + 3,) array
+    """
+    out = np.empty_like(x)
+    K = np.array([P.clearance, P.boundary_layer, P.k_d, P.pressure_cap, SWITCH_MARGIN])
+    _project(np.ascontiguousarray(x, dtype=float), film, r_hat, u_w, K, out)
+    return out
+
+
+@_jit
+def _project(x, film, r_hat, u_w, K, out):  # type: ignore[no-untyped-def]  # pragma: no cover
+    """Into ``out`` (2 m + 3,); ``K`` = (clearance, Delta_b, k_d, pressure cap, margin)."""
+    c, Db, k_d, cap, margin = K[0], K[1], K[2], K[3], K[4]
+    m = film.size
+    n0, n1, n2 = x[2 * m], x[2 * m + 1], x[2 * m + 2]
+    for q in range(m):
+        v = x[q]
+        if not film[q]:
+            cos = n0 * r_hat[0, q] + n1 * r_hat[1, q] + n2 * r_hat[2, q]
+            switch = max((Db - (c * (1.0 - cos) + u_w[q])) / k_d, 0.0)
+            v = min(v, switch * (1.0 + margin) + margin)
+        out[q] = min(max(v, 0.0), cap)
+        out[m + q] = min(max(x[m + q], 0.0), 1.0)
+    out[2 * m] = n0
+    out[2 * m + 1] = n1
+    out[2 * m + 2] = n2

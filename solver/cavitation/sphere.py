@@ -26,7 +26,7 @@ from solver.cavitation.fbns import (
     fischer_burmeister,
 )
 from solver.cavitation.fbns import solve as fb_solve
-from solver.cavitation.reduced import assemble
+from solver.cavitation.reduced import assemble, project
 from solver.cavitation.rows import content as content
 from solver.cavitation.rows import fluid_mass as fluid_mass
 from solver.cavitation.rows import jacobians as jacobians
@@ -43,12 +43,11 @@ from solver.newton import (
     eccentricity_step,
     held_at_switch,
     holding_stiffness,
-    load_residual,
     load_scale,
     switch_points,
 )
 from solver.parameters import Parameters
-from solver.reynolds import load, load_derivatives
+from solver.reynolds import area_weights, load
 
 Array = NDArray[np.float64]
 
@@ -235,6 +234,12 @@ class StepSystem:
     k_hold : float
         Holding stiffness (:func:`solver.newton.holding_stiffness`), N per unit n; 0 above
         the load floor.
+    normals : (3, m) array
+        The interior nodes' unit normals ``r_hat``.
+    wear : (m,) array
+        The interior nodes' linear wear, m.
+    load_weights : (3, nt, np) array
+        ``r_hat`` times the area weights, m^2: the load (26) is its sum against ``p_t``.
     """
 
     inner: ClassVar[tuple[slice, slice]] = (slice(1, -1), slice(1, -1))
@@ -254,6 +259,9 @@ class StepSystem:
     m_scale: float
     N_scale: float
     k_hold: float
+    normals: Array
+    wear: Array
+    load_weights: Array
 
     @classmethod
     def of(
@@ -277,7 +285,10 @@ class StepSystem:
         N_scale = load_scale(P, N_ref)
         k_hold = holding_stiffness(P, N_ref)
         args = (P, grid, u_w, n_prev, omega, dt, before, N_ref, p0, weight)
-        return cls(*args, m, m_scale, N_scale, k_hold)
+        normals = grid.r_hat[:, 1:-1, 1:-1].reshape(3, -1)
+        wear = np.ascontiguousarray(u_w[1:-1, 1:-1]).ravel()
+        load_weights = grid.r_hat * area_weights(grid, R)
+        return cls(*args, m, m_scale, N_scale, k_hold, normals, wear, load_weights)
 
     def full(self, x: Array) -> tuple[Array, Array, Array]:
         """The point ``x`` (2 m + 3,) on the whole grid.
@@ -303,7 +314,9 @@ class StepSystem:
         p, r, n = self.full(x)
         st = local_state(P, grid, p, self.u_w, Kinematics(n, self.n_prev, self.omega, dt))
         phi, da, db = fischer_burmeister(x[:m] / PRESSURE_SCALE, x[m : 2 * m])
-        F = load_residual(P, load(grid, R, st.p_t), self.N_ref, n, self.n_prev)
+        F = load(grid, R, st.p_t) - self.N_ref  # solver.newton.load_residual
+        if self.k_hold:
+            F = F + self.k_hold * (n - self.n_prev)
         M = rows(grid, R, dt, weighted(st, self.weight), p, r, self.before)
         f = np.concatenate([M / self.m_scale, phi, F / self.N_scale])
         return f, st, da, db, F
@@ -331,8 +344,9 @@ class StepSystem:
         grid, m, R, dt = self.grid, self.m, self.P.cup_radius, self.dt
         sw = weighted(st, self.weight)
         Jp, Jr = stencils(grid, R, dt, sw, p, r)
-        Np, Nn = load_derivatives(grid, R, st)
-        Nn = Nn + self.k_hold * np.eye(3)
+        # solver.reynolds.load_derivatives, with the step's weights
+        Np = (self.load_weights[:, 1:-1, 1:-1] * st.dpt_dp[1:-1, 1:-1]).reshape(3, -1)
+        Nn = np.einsum('inm,knm->ik', self.load_weights, st.dpt_dn) + self.k_hold * np.eye(3)
         Mn = rows_d_dn(grid, R, dt, sw, p, r)
         return reduced_direction(
             grid, Jp, Jr, Mn, Np, Nn, f[:m] * self.m_scale, f[m : 2 * m], F, da, db
@@ -342,13 +356,9 @@ class StepSystem:
         """The line search's projection (:func:`bounded`) of a trial point (2 m + 3,) from
         the iterate whose node coefficients are ``st``: its film nodes, and the switch
         points at the trial eccentricity."""
-        P, grid, u_w, m = self.P, self.grid, self.u_w, self.m
-        film = st.film[self.inner].ravel()
-
-        def project(y: Array) -> Array:
-            return bounded(P, y, m, film, switch_points(P, grid, u_w, y[2 * m :]).ravel())
-
-        return project
+        P, normals, wear = self.P, self.normals, self.wear
+        film = np.ascontiguousarray(st.film[self.inner]).ravel()
+        return lambda y: project(P, y, film, normals, wear)
 
 
 def load_tolerance(P: Parameters, tol: float, k_hold: float) -> float:

@@ -7,7 +7,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from solver.cavitation.fbns import fischer_burmeister, reduction
-from solver.cavitation.reduced import assemble
+from solver.cavitation.reduced import assemble, project
 from solver.grid import make_grid
 from solver.reynolds import pattern_values, stencil_matrix
 
@@ -52,3 +52,33 @@ def test_the_reduced_matrix_is_the_columns_scaled() -> None:
     dp, dr = red.steps(z)
     lhs = Ap @ dp + Ar @ dr + M
     np.testing.assert_allclose(Km @ z - b, lhs, rtol=1e-12, atol=1e-12 * np.max(np.abs(lhs)))
+
+
+def test_the_projection_is_bounded_at_the_trials_switch_points() -> None:
+    """:func:`project` moves a trial point as ``sphere.bounded`` does with the switch points
+    at the trial's own eccentricity, to the bit: contact nodes held just past their switch,
+    film nodes free, the pressure in [0, cap] and the cavity fraction in [0, 1]."""
+    from solver import Parameters
+    from solver.cavitation import sphere
+    from solver.newton import switch_points
+
+    P = Parameters(n_theta=9, n_phi=11)
+    grid = make_grid(9, 11)
+    m = grid.n_unknowns
+    rng = np.random.default_rng(11)
+    u_w = rng.uniform(0.0, 1e-7, grid.shape)
+    normals = grid.r_hat[:, 1:-1, 1:-1].reshape(3, -1)
+    wear = u_w[1:-1, 1:-1].ravel()
+    held = 0
+    for _ in range(5):
+        n = np.array([0.0, 1.0, 0.2]) + rng.normal(scale=0.1, size=3)
+        p = rng.uniform(-1e5, 3 * P.pressure_cap, m)
+        r = rng.uniform(-0.5, 1.5, m)
+        x = np.concatenate([p, r, n])
+        film = rng.uniform(size=m) < 0.5
+        switch = switch_points(P, grid, u_w, n).ravel()
+        expected = sphere.bounded(P, x, m, film, switch)
+        got = project(P, x, film, normals, wear)
+        assert np.array_equal(got, expected)
+        held += int(np.sum(got[:m] < np.clip(p, 0.0, P.pressure_cap)))
+    assert held > 0  # some contact nodes were held at their switch
