@@ -95,6 +95,14 @@ class Solver:
         """A copy of the current state."""
         return SolverState.from_arrays(self._state.to_arrays())
 
+    def state_since(self, t: float) -> SolverState:
+        """The current state with the cycle predictor's memory cut to its entries newer
+        than ``t`` s (:func:`solver.predictor.since`), the rest not copied: what a solver in
+        another process sends back with each answer (:attr:`state` copies the whole memory,
+        0.3 ms a step at 41 x 41). Its arrays are the solver's own: send or copy it before
+        the next step."""
+        return predictor.since(self._state, t)
+
     def restore(self, state: SolverState) -> None:
         """Continue from ``state`` (e.g. a checkpoint)."""
         shape = self.grid.shape

@@ -55,7 +55,10 @@ def add(sub: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     from hip_mehl_ros.recording.replay import replay
 
-    overrides = params(args.param)
+    # the solver in a process of its own, as the live node has it, unless asked otherwise:
+    # the recording and the publishing then run beside the solve instead of between its
+    # updates (the same answers, to the bit)
+    overrides = {'solver_process': True, **params(args.param)}
     if args.grid:
         overrides.update(args.grid)
     if args.algorithm:

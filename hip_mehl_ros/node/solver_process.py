@@ -67,9 +67,9 @@ def _serve(conn: Connection, parameters: Parameters) -> None:
         try:
             if op == 'step':
                 result = solver.step(**arg)
-                state = solver.state
-                value: Any = (result, predictor.since(state, known))
-                known = max(known, predictor.last_time(state))
+                since = solver.state_since(known)
+                value: Any = (result, since)
+                known = max(known, predictor.last_time(since))
             elif op == 'restore':
                 solver.restore(arg)
                 known = predictor.last_time(arg)
