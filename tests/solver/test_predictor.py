@@ -186,3 +186,20 @@ def test_the_pressure_starts_from_the_start_that_was_nearer_at_the_last_match() 
             assert SolverState.from_arrays(s.state.to_arrays()).rate_start == flags[-1]
     assert not any(flags[: len(N) // 2])  # nothing to match in the first half-second
     assert any(flags) and not all(flags[len(N) :])
+
+
+def test_a_state_sent_by_its_new_entries_rebuilds_the_whole_state() -> None:
+    """What a solver in another process sends with each answer (``Solver.state_since``: the
+    memory cut to the entries newer than the receiver's newest) merged into the receiver's
+    copy gives the sender's whole state, every step, to the bit."""
+    P = Parameters(n_theta=11, n_phi=11, predictor='cycle', cavitation='jfo')
+    N, W, dt = cup_frame_inputs(P, samples_per_cycle=12)
+    s = Solver(P)
+    copy = s.state
+    for i in range(30):
+        s.step(load=N[i % 12], omega=W[i % 12], dt=dt)
+        copy = pr.merged(copy, s.state_since(pr.last_time(copy)))
+        whole, rebuilt = s.state.to_arrays(), copy.to_arrays()
+        assert whole.keys() == rebuilt.keys()
+        assert all(np.array_equal(whole[k], rebuilt[k]) for k in whole)
+    assert s.state.memory_t.size > 12  # more than a cycle was sent by its parts
