@@ -103,6 +103,11 @@ class Solver:
         the next step."""
         return predictor.since(self._state, t)
 
+    @property
+    def memory_entries(self) -> int:
+        """The entries of the cycle predictor's memory in the current state."""
+        return int(self._state.memory_t.size)
+
     def restore(self, state: SolverState) -> None:
         """Continue from ``state`` (e.g. a checkpoint)."""
         shape = self.grid.shape

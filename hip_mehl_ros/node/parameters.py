@@ -82,8 +82,8 @@ WebSocket on 127.0.0.1 at ``foxglove_port`` (-1: none, 0: any free port;
 :mod:`hip_mehl_ros.node.live_view`) and ``pressure_image``, the ``sensor_msgs/Image`` preview on
 ``/mehl/pressure_image``; neither costs anything unless asked for; and ``solver_process``:
 the solver in a child process of its own (:mod:`hip_mehl_ros.node.solver_process`; ``hip-mehl
-node`` turns it on) instead of a thread of the node's, so that the callbacks never wait
-for the solver's hold of the interpreter lock."""
+node`` and ``hip-mehl replay`` turn it on) instead of a thread of the node's, so that the
+callbacks never wait for the solver's hold of the interpreter lock."""
 
 
 def _seconds(value: Any) -> bool:

@@ -8,7 +8,8 @@ waits on a pipe, which releases the lock, and the callbacks run whenever the ope
 system gives the node's process the CPU.
 
 The parent keeps the state after every step (the child returns it with the answer, the cycle
-predictor's memory only by the entries the step added: :func:`solver.predictor.since`), so a
+predictor's memory only by the entries the step added, :func:`solver.predictor.since`, and
+how many it holds, so that a step that empties it empties the parent's copy too), so a
 child that dies (killed, out of memory) costs the sample in progress, answered with an
 error, and nothing else: a new child is started from the state before that sample.
 
@@ -68,7 +69,7 @@ def _serve(conn: Connection, parameters: Parameters) -> None:
             if op == 'step':
                 result = solver.step(**arg)
                 since = solver.state_since(known)
-                value: Any = (result, since)
+                value: Any = (result, since, solver.memory_entries)
                 known = max(known, predictor.last_time(since))
             elif op == 'restore':
                 solver.restore(arg)
@@ -227,8 +228,13 @@ class SolverProcess(Solving):
             if not isinstance(value, SolverError):  # a bug: the child's state may be half-way
                 self._checked('restore', self._state)
             raise value
-        result, new = value
-        self._state = predictor.merged(self._state, new, self._ring)
+        result, new, entries = value
+        state = predictor.merged(self._state, new, self._ring)
+        if state.memory_t.size != entries:
+            # the step emptied the memory (a forward step, or the rate predictor) and sent
+            # all it holds now: the child's memory is what it sent
+            state = new
+        self._state = state
         return result  # type: ignore[no-any-return]
 
     def _checked(self, op: str, arg: Any) -> None:

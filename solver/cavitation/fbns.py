@@ -48,6 +48,9 @@ def fischer_burmeister(a: Array, b: Array) -> tuple[Array, Array, Array]:
     """``phi(a, b) = a + b - sqrt(a^2 + b^2)`` and its partials ``(phi, dphi/da, dphi/db)``,
     elementwise; at ``a = b = 0`` both partials are :data:`CORNER`."""
     A, B = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if A.shape != B.shape:
+        A, B = np.broadcast_arrays(A, B)
+    A, B = np.ascontiguousarray(A), np.ascontiguousarray(B)
     phi, da, db = np.empty(A.shape), np.empty(A.shape), np.empty(A.shape)
     _fischer_burmeister(A.ravel(), B.ravel(), phi.ravel(), da.ravel(), db.ravel(), CORNER)
     return phi, da, db

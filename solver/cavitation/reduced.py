@@ -86,7 +86,8 @@ def _assemble(  # type: ignore[no-untyped-def]
         for j in range(b):
             q = i * b + j
             K[q] = Jp[0, i, j] * S_p[q] + Jr[0, i, j] * S_r[q]
-            s = Jp[0, i, j] * a_p[q] + Jr[0, i, j] * a_r[q]
+            s = 0.0  # as a sum from zero (the sign of a zero row kept: +0 + -0 = +0)
+            s += Jp[0, i, j] * a_p[q] + Jr[0, i, j] * a_r[q]
             if i > 0:
                 c = q - b
                 K[o1 + (i - 1) * b + j] = Jp[1, i, j] * S_p[c] + Jr[1, i, j] * S_r[c]
@@ -141,7 +142,9 @@ def _project(x, film, r_hat, u_w, K, out):  # type: ignore[no-untyped-def]  # pr
         if not film[q]:
             cos = n0 * r_hat[0, q] + n1 * r_hat[1, q] + n2 * r_hat[2, q]
             switch = max((Db - (c * (1.0 - cos) + u_w[q])) / k_d, 0.0)
-            v = min(v, switch * (1.0 + margin) + margin)
+            limit = switch * (1.0 + margin) + margin
+            if limit < v or limit != limit:  # np.minimum: a NaN limit gives NaN
+                v = limit
         out[q] = min(max(v, 0.0), cap)
         out[m + q] = min(max(x[m + q], 0.0), 1.0)
     out[2 * m] = n0

@@ -200,28 +200,9 @@ def _rows_d_dn(  # type: ignore[no-untyped-def]
     """:func:`_rows` of the three derivatives ``df[k]``, ... (3, nt, np) into ``out[k]``
     (3, nt-2, np-2), with no content before (the rows are linear in the coefficients)."""
     zero = np.zeros(p.shape)
+    geometry = (s, a_n, a_s, a_w, a_e, R, dt, w_t, w_p)
     for k in range(3):
-        _rows(
-            s,
-            a_n,
-            a_s,
-            a_w,
-            a_e,
-            R,
-            dt,
-            w_t,
-            w_p,
-            df[k],
-            du_theta[k],
-            du_phi[k],
-            du_t[k],
-            v_theta,
-            v_phi,
-            zero,
-            p,
-            r,
-            out[k],
-        )
+        _rows(*geometry, df[k], du_theta[k], du_phi[k], du_t[k], v_theta, v_phi, zero, p, r, out[k])
 
 
 @_jit

@@ -53,6 +53,33 @@ def test_the_child_answers_as_the_solver_here(child: SolverProcess) -> None:
     np.testing.assert_array_equal(child.grid.theta, here.grid.theta)
 
 
+def test_a_step_that_empties_the_memory_empties_the_parents_copy() -> None:
+    # a forward step (the eccentricity given) keeps no memory: the parent's state loses it
+    # too, and the steps after it refill both alike
+    from solver.gait import cup_frame_inputs
+
+    Q = Parameters(n_theta=11, n_phi=11, substeps=2, predictor='cycle', tol_N=1e-3)
+    N, W, _ = cup_frame_inputs(Q, samples_per_cycle=25)
+    here, child = Solver(Q), SolverProcess(Q)
+    try:
+        for k in range(30):
+            for s in (child, here):
+                s.step(load=N[k % 25], omega=W[k % 25], dt=0.04)
+        assert here.state.memory_t.size > 0
+        n = here.state.eccentricity
+        for s in (child, here):
+            s.step(eccentricity=n, omega=W[5], dt=0.04)
+        assert here.state.memory_t.size == 0
+        _same(child.state, here.state)
+        for k in range(30, 36):
+            for s in (child, here):
+                s.step(load=N[k % 25], omega=W[k % 25], dt=0.04)
+        assert here.state.memory_t.size > 0
+        _same(child.state, here.state)
+    finally:
+        child.close()
+
+
 def test_with_the_cycle_predictor_the_memory_comes_back_by_its_new_entries() -> None:
     # a gait of 25 samples 0.04 s apart, three times: the memory (2 s) fills, matches and
     # drops its oldest entries; the parent's state is the solver's own to the bit

@@ -24,20 +24,37 @@ def _case(seed: int) -> tuple:
     a[:3], b[:3] = 0.0, 0.0  # corners
     b[3:6] = 1e-3  # both nonzero
     phi, da, db = fischer_burmeister(a, b)
+    M[a > 0.0] = 0.0  # balanced film rows: their right side a sum of signed zeros
     return grid, Jp, Jr, M, phi, da, db
 
 
+def _bits(x: np.ndarray) -> np.ndarray:
+    """The bit patterns of a float64 array (telling -0.0 from +0.0)."""
+    return x.view(np.uint64)
+
+
+def _balanced_film() -> tuple:
+    """All nodes in film and balanced (M = 0, phi = 0), Jp < 0 < Jr: each row's right side
+    is a sum of negative zeros, +0.0 when summed from zero as ``bincount`` sums."""
+    grid = make_grid(8, 9)
+    rng = np.random.default_rng(3)
+    Jp, Jr = -rng.uniform(1.0, 2.0, (5, 6, 7)) * 1e-9, rng.uniform(1.0, 2.0, (5, 6, 7)) * 1e-3
+    phi, da, db = fischer_burmeister(rng.uniform(0.5, 1.0, 42), np.zeros(42))
+    return grid, Jp, Jr, np.zeros(42), phi, da, db
+
+
 def test_the_bits_of_the_array_expressions() -> None:
-    for seed in range(3):
-        grid, Jp, Jr, M, phi, da, db = _case(seed)
+    for case in (*(_case(seed) for seed in range(3)), _balanced_film()):
+        grid, Jp, Jr, M, phi, da, db = case
         red = reduction(phi, da, db, 1e6)
         vp, vr = pattern_values(Jp), pattern_values(Jr)
         K = vp * red.S_p[grid.cols] + vr * red.S_r[grid.cols]
         b = -M - np.bincount(grid.rows, vp * red.a_p[grid.cols] + vr * red.a_r[grid.cols])
         red2, K2, b2 = assemble(Jp, Jr, M, phi, da, db, 1e6)
-        assert all(np.array_equal(x, y) for x, y in zip(red, red2, strict=True))
-        assert np.array_equal(K, K2)
-        assert np.array_equal(b, b2)
+        assert all(np.array_equal(_bits(x), _bits(y)) for x, y in zip(red, red2, strict=True))
+        assert np.array_equal(_bits(K), _bits(K2))
+        assert np.array_equal(_bits(b), _bits(b2))
+        assert np.any(b == 0.0)  # rows whose right side is a zero
 
 
 def test_the_reduced_matrix_is_the_columns_scaled() -> None:
@@ -79,6 +96,6 @@ def test_the_projection_is_bounded_at_the_trials_switch_points() -> None:
         switch = switch_points(P, grid, u_w, n).ravel()
         expected = sphere.bounded(P, x, m, film, switch)
         got = project(P, x, film, normals, wear)
-        assert np.array_equal(got, expected)
+        assert np.array_equal(_bits(got), _bits(expected))
         held += int(np.sum(got[:m] < np.clip(p, 0.0, P.pressure_cap)))
     assert held > 0  # some contact nodes were held at their switch
