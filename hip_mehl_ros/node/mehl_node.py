@@ -221,6 +221,11 @@ class MehlNode(Node):
         (:func:`~hip_mehl_ros.node.stepping.overlapped`): its solve and that publishing run
         at once."""
         poll = self._inbox.poll if isinstance(self.solver, SolverProcess) else lambda: None
+        if isinstance(self.solver, SolverProcess):
+            try:  # its start is not the first sample's step time
+                self.solver.started()
+            except Exception as exc:  # the first sample says it again, and is answered
+                self.get_logger().error(f'the solver process did not start: {exc}')
         overlapped(self._inbox.take, poll, self._begin, self._end, self._publish)
 
     def _begin(self, item: Pending) -> tuple[Pending, Started | Unsolved | Exception]:

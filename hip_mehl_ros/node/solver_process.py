@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import signal
+import threading
 import time
 from typing import TYPE_CHECKING, Any
 
@@ -32,7 +33,6 @@ from hip_mehl_ros.errors import HipMehlError
 from hip_mehl_ros.node.stepping import Solving
 from solver import Parameters, Solver, SolverError, SolverState, StepResult, predictor
 from solver.grid import Grid
-from solver.solver import grid_for
 
 if TYPE_CHECKING:
     from multiprocessing.connection import Connection
@@ -104,20 +104,23 @@ class SolverProcess(Solving):
     Parameters
     ----------
     parameters : solver.Parameters
-        As for :class:`solver.Solver`; the grid is built from them here as well (the parent
-        needs its coordinates for the messages).
+        As for :class:`solver.Solver`; a solver of them is built here as well, for its grid
+        (the parent needs its coordinates for the messages) and its first state, so that the
+        child starts (imports the solver, loads its compiled loops: about a second and a half
+        here) while the caller goes on: its first request waits for it.
 
     Raises
     ------
     solver.ParameterError
-        The child refused ``parameters``.
+        ``parameters`` refused (by the solver built here).
     HipMehlError
-        The child did not start.
+        The child did not start (raised by the first request).
     """
 
     def __init__(self, parameters: Parameters) -> None:
         self._parameters = parameters
-        self.grid: Grid = grid_for(parameters)
+        here = Solver(parameters)
+        self.grid: Grid = here.grid
         self.restarts = 0
         """Children started again after one died during a step."""
         self._closed = False
@@ -126,10 +129,14 @@ class SolverProcess(Solving):
         """A reply known when the step was sent (the child was gone), else None."""
         self._ring = predictor.Ring()
         """The buffers the copy of the cycle predictor's memory grows in."""
-        self._state: SolverState = self._start()
+        self._state: SolverState = here.state
+        self._starting = False
+        """A child is starting: its first reply (it has built its solver) is still to read."""
+        self._start_lock = threading.Lock()
+        self._spawn()
 
-    def _start(self) -> SolverState:
-        """Start a child; returns the state of its new solver."""
+    def _spawn(self) -> None:
+        """Start a child, without waiting for it (:meth:`started` waits)."""
         ctx = mp.get_context('spawn')
         self._conn, child = ctx.Pipe()
         self._proc = ctx.Process(
@@ -137,14 +144,36 @@ class SolverProcess(Solving):
         )
         self._proc.start()
         child.close()  # the child's end is the child's alone: its exit closes the pipe
-        status, value = self._reply(START_TIMEOUT)
-        if status == 'error':
-            self._proc.join(5.0)
-            raise value
-        if status == ENDED:
-            msg = f'the solver process did not start (exit code {self._proc.exitcode})'
-            raise HipMehlError(msg)
-        return value  # type: ignore[no-any-return]
+        self._starting = True
+
+    def started(self) -> None:
+        """Wait for a starting child to have built its solver (at once when it has). Safe
+        to call from any thread: the node's worker waits here before its first sample, so
+        that the child's start is not in that sample's step time.
+
+        Raises
+        ------
+        solver.ParameterError
+            The child refused the parameters.
+        HipMehlError
+            It did not start.
+        """
+        with self._start_lock:
+            if not self._starting:
+                return
+            self._starting = False
+            status, value = self._reply(START_TIMEOUT)
+            if status == 'error':
+                self._proc.join(5.0)
+                raise value
+            if status == ENDED:
+                msg = f'the solver process did not start (exit code {self._proc.exitcode})'
+                raise HipMehlError(msg)
+
+    def _start(self) -> None:
+        """Start a child and wait for it."""
+        self._spawn()
+        self.started()
 
     def _reply(self, timeout: float = float('inf')) -> tuple[str, Any]:
         """The child's answer to the last request, or ``(ENDED, None)`` if it ended (or
@@ -164,6 +193,7 @@ class SolverProcess(Solving):
         return status, value
 
     def _call(self, op: str, arg: Any = None) -> tuple[str, Any]:
+        self.started()
         try:
             self._conn.send((op, arg))
         except OSError:  # a broken pipe: the child is gone
@@ -201,6 +231,7 @@ class SolverProcess(Solving):
         if self._in_flight:
             msg = 'a step is in flight: collect its answer before the next'
             raise HipMehlError(msg)
+        self.started()
         self._in_flight = True
         try:
             self._conn.send(('step', inputs))
@@ -278,6 +309,10 @@ class SolverProcess(Solving):
         if self._closed:
             return
         self._closed = True
+        try:
+            self.started()
+        except Exception:  # a child that did not start has nothing to stop
+            pass
         if self._proc.is_alive():
             try:
                 self._conn.send(('stop', None))
