@@ -108,11 +108,13 @@ def holding_stiffness(P: Parameters, N_ref: Array) -> float:
     return 0.0
 
 
-def load_residual(P: Parameters, N: Array, N_ref: Array, n: Array, n_prev: Array) -> Array:
+def load_residual(
+    P: Parameters, N: Array, N_ref: Array, n: Array, n_prev: Array, k: float | None = None
+) -> Array:
     """The load rows' residual, N: ``N - N_ref`` for the load ``N`` the pressure carries at
     ``n``, with the holding term ``k (n - n_prev)`` of :func:`holding_stiffness` below the
-    load floor."""
-    k = holding_stiffness(P, N_ref)
+    load floor (``k``, N per unit n, when the caller has it already)."""
+    k = holding_stiffness(P, N_ref) if k is None else k
     F = N - N_ref
     return F + k * (n - n_prev) if k else F
 

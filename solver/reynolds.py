@@ -186,11 +186,20 @@ def load(grid: Grid, R: float, p_t: Array) -> Array:
     return np.asarray(np.dot(grid.r_hat.reshape(3, -1), weighted)[:, 0], dtype=np.float64)
 
 
-def load_derivatives(grid: Grid, R: float, state: LocalState) -> tuple[Array, Array]:
-    """``dN/dp`` (3, n_unknowns) at the interior nodes and ``dN/dn`` (3, 3)."""
-    A = area_weights(grid, R)
-    dN_dp = (grid.r_hat * A * state.dpt_dp)[:, 1:-1, 1:-1].reshape(3, -1)
-    dN_dn = np.einsum('inm,knm->ik', grid.r_hat * A, state.dpt_dn)
+def load_weights(grid: Grid, R: float) -> Array:
+    """``r_hat`` times the quadrature weights of :func:`area_weights`, (3, nt, np) m^2: the
+    load (26) is their sum against ``p_t``."""
+    return grid.r_hat * area_weights(grid, R)
+
+
+def load_derivatives(
+    grid: Grid, R: float, state: LocalState, weights: Array | None = None
+) -> tuple[Array, Array]:
+    """``dN/dp`` (3, n_unknowns) at the interior nodes and ``dN/dn`` (3, 3); ``weights``
+    are :func:`load_weights` when the caller has them already."""
+    rA = load_weights(grid, R) if weights is None else weights
+    dN_dp = (rA[:, 1:-1, 1:-1] * state.dpt_dp[1:-1, 1:-1]).reshape(3, -1)
+    dN_dn = np.einsum('inm,knm->ik', rA, state.dpt_dn)
     return dN_dp, dN_dn
 
 

@@ -43,11 +43,13 @@ from solver.newton import (
     eccentricity_step,
     held_at_switch,
     holding_stiffness,
+    load_residual,
     load_scale,
     switch_points,
 )
 from solver.parameters import Parameters
-from solver.reynolds import area_weights, load
+from solver.reynolds import load, load_derivatives
+from solver.reynolds import load_weights as reynolds_load_weights
 
 Array = NDArray[np.float64]
 
@@ -239,7 +241,7 @@ class StepSystem:
     wear : (m,) array
         The interior nodes' linear wear, m.
     load_weights : (3, nt, np) array
-        ``r_hat`` times the area weights, m^2: the load (26) is its sum against ``p_t``.
+        :func:`solver.reynolds.load_weights`, m^2.
     """
 
     inner: ClassVar[tuple[slice, slice]] = (slice(1, -1), slice(1, -1))
@@ -287,7 +289,7 @@ class StepSystem:
         args = (P, grid, u_w, n_prev, omega, dt, before, N_ref, p0, weight)
         normals = grid.r_hat[:, 1:-1, 1:-1].reshape(3, -1)
         wear = np.ascontiguousarray(u_w[1:-1, 1:-1]).ravel()
-        load_weights = grid.r_hat * area_weights(grid, R)
+        load_weights = reynolds_load_weights(grid, R)
         return cls(*args, m, m_scale, N_scale, k_hold, normals, wear, load_weights)
 
     def full(self, x: Array) -> tuple[Array, Array, Array]:
@@ -314,9 +316,7 @@ class StepSystem:
         p, r, n = self.full(x)
         st = local_state(P, grid, p, self.u_w, Kinematics(n, self.n_prev, self.omega, dt))
         phi, da, db = fischer_burmeister(x[:m] / PRESSURE_SCALE, x[m : 2 * m])
-        F = load(grid, R, st.p_t) - self.N_ref  # solver.newton.load_residual
-        if self.k_hold:
-            F = F + self.k_hold * (n - self.n_prev)
+        F = load_residual(P, load(grid, R, st.p_t), self.N_ref, n, self.n_prev, self.k_hold)
         M = rows(grid, R, dt, weighted(st, self.weight), p, r, self.before)
         f = np.concatenate([M / self.m_scale, phi, F / self.N_scale])
         return f, st, da, db, F
@@ -344,9 +344,8 @@ class StepSystem:
         grid, m, R, dt = self.grid, self.m, self.P.cup_radius, self.dt
         sw = weighted(st, self.weight)
         Jp, Jr = stencils(grid, R, dt, sw, p, r)
-        # solver.reynolds.load_derivatives, with the step's weights
-        Np = (self.load_weights[:, 1:-1, 1:-1] * st.dpt_dp[1:-1, 1:-1]).reshape(3, -1)
-        Nn = np.einsum('inm,knm->ik', self.load_weights, st.dpt_dn) + self.k_hold * np.eye(3)
+        Np, Nn = load_derivatives(grid, R, st, self.load_weights)
+        Nn = Nn + self.k_hold * np.eye(3)
         Mn = rows_d_dn(grid, R, dt, sw, p, r)
         return reduced_direction(
             grid, Jp, Jr, Mn, Np, Nn, f[:m] * self.m_scale, f[m : 2 * m], F, da, db

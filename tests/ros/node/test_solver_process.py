@@ -53,14 +53,23 @@ def test_the_child_answers_as_the_solver_here(child: SolverProcess) -> None:
     np.testing.assert_array_equal(child.grid.theta, here.grid.theta)
 
 
+CYCLE = Parameters(n_theta=11, n_phi=11, substeps=2, predictor='cycle', tol_N=1e-3)
+"""A coarse grid with the cycle predictor, for a gait of 25 samples 0.04 s apart."""
+
+
+def _gait() -> tuple[np.ndarray, np.ndarray]:
+    """The loads and angular velocities of the :data:`CYCLE` gait's 25 samples."""
+    from solver.gait import cup_frame_inputs
+
+    N, W, _ = cup_frame_inputs(CYCLE, samples_per_cycle=25)
+    return N, W
+
+
 def test_a_step_that_empties_the_memory_empties_the_parents_copy() -> None:
     # a forward step (the eccentricity given) keeps no memory: the parent's state loses it
     # too, and the steps after it refill both alike
-    from solver.gait import cup_frame_inputs
-
-    Q = Parameters(n_theta=11, n_phi=11, substeps=2, predictor='cycle', tol_N=1e-3)
-    N, W, _ = cup_frame_inputs(Q, samples_per_cycle=25)
-    here, child = Solver(Q), SolverProcess(Q)
+    N, W = _gait()
+    here, child = Solver(CYCLE), SolverProcess(CYCLE)
     try:
         for k in range(30):
             for s in (child, here):
@@ -83,11 +92,8 @@ def test_a_step_that_empties_the_memory_empties_the_parents_copy() -> None:
 def test_with_the_cycle_predictor_the_memory_comes_back_by_its_new_entries() -> None:
     # a gait of 25 samples 0.04 s apart, three times: the memory (2 s) fills, matches and
     # drops its oldest entries; the parent's state is the solver's own to the bit
-    from solver.gait import cup_frame_inputs
-
-    Q = Parameters(n_theta=11, n_phi=11, substeps=2, predictor='cycle', tol_N=1e-3)
-    N, W, _ = cup_frame_inputs(Q, samples_per_cycle=25)
-    here, child = Solver(Q), SolverProcess(Q)
+    N, W = _gait()
+    here, child = Solver(CYCLE), SolverProcess(CYCLE)
     try:
         for k in range(75):
             r, r_here = (s.step(load=N[k % 25], omega=W[k % 25], dt=0.04) for s in (child, here))
@@ -96,7 +102,7 @@ def test_with_the_cycle_predictor_the_memory_comes_back_by_its_new_entries() -> 
         _same(child.state, here.state)
         # a new child from the parent's state goes on as the solver does
         child.close()
-        again = SolverProcess(Q)
+        again = SolverProcess(CYCLE)
         again.restore(child.state)
         for k in range(5):
             a, b = (
