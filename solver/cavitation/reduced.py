@@ -9,7 +9,9 @@ columns scaled, and each row's right-hand side is summed in that pattern order.
 (:func:`solver.cavitation.sphere.bounded` with the switch points of
 :func:`solver.newton.switch_points` at the trial's eccentricity) in one loop. Both do the
 same arithmetic in the same order as the array expressions they stand for, so they give the
-same bits (tested), in about a third (a tenth) of their time at 41 x 41.
+same bits (tested; the switch points' ``n . r_hat`` is a BLAS product in
+:func:`~solver.newton.switch_points`, which a CPU with fused multiply-adds may round
+otherwise), in about a third (a tenth) of their time at 41 x 41.
 """
 
 from __future__ import annotations

@@ -73,8 +73,8 @@ def test_the_reduced_matrix_is_the_columns_scaled() -> None:
 
 def test_the_projection_is_bounded_at_the_trials_switch_points() -> None:
     """:func:`project` moves a trial point as ``sphere.bounded`` does with the switch points
-    at the trial's own eccentricity, to the bit: contact nodes held just past their switch,
-    film nodes free, the pressure in [0, cap] and the cavity fraction in [0, 1]."""
+    at the trial's own eccentricity: contact nodes held just past their switch, film nodes
+    free, the pressure in [0, cap] and the cavity fraction in [0, 1]."""
     from solver import Parameters
     from solver.cavitation import sphere
     from solver.newton import switch_points
@@ -96,6 +96,10 @@ def test_the_projection_is_bounded_at_the_trials_switch_points() -> None:
         switch = switch_points(P, grid, u_w, n).ravel()
         expected = sphere.bounded(P, x, m, film, switch)
         got = project(P, x, film, normals, wear)
-        assert np.array_equal(_bits(got), _bits(expected))
+        # to the bit but at contact nodes, whose switch point takes n . r_hat as a BLAS
+        # product in switch_points, which may round otherwise on another CPU
+        exact = np.concatenate([film, np.ones(m + 3, dtype=bool)])
+        assert np.array_equal(_bits(got[exact]), _bits(expected[exact]))
+        np.testing.assert_allclose(got[~exact], expected[~exact], rtol=1e-12, atol=0.0)
         held += int(np.sum(got[:m] < np.clip(p, 0.0, P.pressure_cap)))
     assert held > 0  # some contact nodes were held at their switch
