@@ -120,11 +120,16 @@ def edge_graded(case: Plateau, n: int, ratio: float = 30.0, reach: float = 2e-3)
 
 
 @dataclass
-class _Cut:
-    """The discretised cut of a :func:`march`: its nodes and their film, and the fluid's
-    balance on the finite volumes of the inner nodes (the unknowns, m = n - 2 of them)."""
+class Cut:
+    """The discretised cut of a step of :func:`march` (or of
+    :func:`solver.cavitation.swing.march`): its nodes and their film, and the fluid's balance
+    on the finite volumes of the inner nodes (the unknowns, m = n - 2 of them) at the sliding
+    speed ``U`` (m/s, either sign: the film fraction of each face's Couette flux is that of
+    the node upwind)."""
 
     case: Plateau
+    U: float
+    """The sliding speed of the step, m/s."""
     dt: float
     """The time step, s."""
     dx: Array
@@ -148,38 +153,56 @@ class _Cut:
         open_ = h0 > Db
         return p, np.where(open_, h0, Db), np.where(open_, k, 0.0)
 
+    def faces(self, h: Array, dh: Array) -> tuple[Array, Array, tuple[Array, Array, Array, Array]]:
+        """The face coefficients of the film ``h`` (n,) m with ``dh/dp`` (n,) m/Pa: the
+        Poiseuille ``h^3 / 12 mu`` (n - 1,) and the Couette gap (n - 1,) of each face, and
+        their derivatives in the pressures of the face's lower and upper nodes."""
+        case, Db = self.case, self.case.P.boundary_layer
+        if case.faces == 'harmonic':
+            sg = segment(h[:-1], h[1:], Db)
+            df_lo = dh[:-1] * sg.dG[0] / (12.0 * case.mu)
+            df_hi = dh[1:] * sg.dG[1] / (12.0 * case.mu)
+            derivatives = (df_lo, df_hi, dh[:-1] * sg.dH[0], dh[1:] * sg.dH[1])
+            return sg.G / (12.0 * case.mu), sg.H, derivatives
+        f, df = h**3 / (12.0 * case.mu), 3.0 * h**2 * dh / (12.0 * case.mu)
+        derivatives = (0.5 * df[:-1], 0.5 * df[1:], 0.5 * dh[:-1], 0.5 * dh[1:])
+        return 0.5 * (f[1:] + f[:-1]), 0.5 * (h[1:] + h[:-1]), derivatives
+
+    def fluxes(self, p: Array, h: Array, dh: Array, r: Array) -> Array:
+        """The volume flux through each face, (n - 1,) m^2/s, towards larger x, for the
+        pressure ``p``, the film ``h`` with ``dh/dp`` and the cavity fraction ``r``, (n,)
+        each with the ends: Poiseuille and Couette, the film fraction of the face's
+        upwind node."""
+        f_face, h_face, _ = self.faces(h, dh)
+        up = 1.0 - (r[:-1] if self.U >= 0.0 else r[1:])
+        return np.asarray(-f_face * np.diff(p) / self.dx + 0.5 * self.U * h_face * up)
+
     def balance(self, p_in: Array, r_in: Array) -> tuple[Array, sp.spmatrix, sp.spmatrix]:
         """The mass balance of the inner nodes over the step, (m,) m^2/s, and its Jacobians
         in p (m, m) and in r (m, m), for the inner pressures ``p_in`` (m,) Pa and cavity
         fractions ``r_in`` (m,) (:data:`solver.cavitation.fbns.Balance`)."""
-        case, dx, dt, before = self.case, self.dx, self.dt, self.before
-        Db = case.P.boundary_layer
+        dx, dt, before = self.dx, self.dt, self.before
         V = self.w[1:-1]  # control volumes of the inner nodes
         m = len(V)
         p, h, dh = self.film(p_in)
         r = np.concatenate([[0.0], r_in, [0.0]])
-        grad, up = np.diff(p) / dx, 1.0 - r[:-1]
-        if case.faces == 'harmonic':
-            sg = segment(h[:-1], h[1:], Db)
-            f_face, h_face = sg.G / (12.0 * case.mu), sg.H
-            df_lo = dh[:-1] * sg.dG[0] / (12.0 * case.mu)
-            df_hi = dh[1:] * sg.dG[1] / (12.0 * case.mu)
-            dh_lo, dh_hi = dh[:-1] * sg.dH[0], dh[1:] * sg.dH[1]
-        else:
-            f, df = h**3 / (12.0 * case.mu), 3.0 * h**2 * dh / (12.0 * case.mu)
-            f_face, h_face = 0.5 * (f[1:] + f[:-1]), 0.5 * (h[1:] + h[:-1])
-            df_lo, df_hi, dh_lo, dh_hi = 0.5 * df[:-1], 0.5 * df[1:], 0.5 * dh[:-1], 0.5 * dh[1:]
-        q = -f_face * grad + 0.5 * case.U * h_face * up  # (n - 1,) face fluxes
+        U = self.U
+        forward = U >= 0.0  # each face's upwind node: the lower one, else the upper one
+        grad, up = np.diff(p) / dx, 1.0 - (r[:-1] if forward else r[1:])
+        f_face, h_face, (df_lo, df_hi, dh_lo, dh_hi) = self.faces(h, dh)
+        q = -f_face * grad + 0.5 * U * h_face * up  # (n - 1,) face fluxes
         inner = slice(1, -1)
         M = q[1:] - q[:-1] + V * (h[inner] * (1.0 - r[inner]) - before) / dt
-        dq_lo = f_face / dx - df_lo * grad + 0.5 * case.U * dh_lo * up
-        dq_hi = -f_face / dx - df_hi * grad + 0.5 * case.U * dh_hi * up
+        dq_lo = f_face / dx - df_lo * grad + 0.5 * U * dh_lo * up
+        dq_hi = -f_face / dx - df_hi * grad + 0.5 * U * dh_hi * up
         main = dq_lo[1:] - dq_hi[:-1] + V * (1.0 - r[inner]) * dh[inner] / dt
         Jp = sp.diags([-dq_lo[1:-1], main, dq_hi[1:-1]], [-1, 0, 1], shape=(m, m), format='csc')
-        dq_r = -0.5 * case.U * h_face  # through a face, per film fraction of its upwind node
-        Jr = sp.diags(
-            [-dq_r[1:-1], dq_r[1:] - V * h[inner] / dt], [-1, 0], shape=(m, m), format='csc'
-        )
+        dq_r = -0.5 * U * h_face  # through a face, per film fraction of its upwind node
+        if forward:  # face i + 1/2 upwind of node i: its own right face, its left neighbour's
+            diagonals, offsets = [-dq_r[1:-1], dq_r[1:] - V * h[inner] / dt], [-1, 0]
+        else:  # its own left face, its right neighbour's
+            diagonals, offsets = [-dq_r[:-1] - V * h[inner] / dt, dq_r[1:-1]], [0, 1]
+        Jr = sp.diags(diagonals, offsets, shape=(m, m), format='csc')
         return M, Jp, Jr
 
     def project(self, p_in: Array, r_in: Array) -> Callable[[Array], Array]:
@@ -229,7 +252,7 @@ def march(
     switch = np.maximum((Db - hg[1:-1]) / k, 0.0)
     p0 = switch.copy()  # h0 at Delta_b in the plateau
     before = np.maximum(hg[1:-1] + k * p0, Db)  # a full film at rest
-    cut = _Cut(case, dt, dx, w, hg, switch, before)
+    cut = Cut(case, case.U, dt, dx, w, hg, switch, before)
     r0 = np.zeros(m)
     sol: Solution | None = None
     for _ in range(steps):
