@@ -33,22 +33,27 @@ def dyadic(length: float, coarse: int, levels: int, points: Array, reach: int = 
     levels : int
         Levels of refinement (>= 0): the finest spacing is the coarse one over ``2**levels``.
     points : (k,) array
-        Where to refine, m.
+        Where to refine, m (a point outside ``[0, length]`` refines the cells within reach
+        of it, if any).
     reach : int
-        Cells of each level kept on either side of a point (>= 1).
+        Cells of each level kept on either side of a point (>= 2: with one, a point on a
+        node leaves the balance of neighbouring levels to round-off).
 
     Returns
     -------
     (n,) array
         Ascending nodes, ``0`` and ``length`` included.
     """
-    if coarse < 3 or levels < 0 or reach < 1 or not length > 0:
+    if coarse < 3 or levels < 0 or reach < 2 or not length > 0:
         msg = (
             f'dyadic grid: length = {length!r}, coarse = {coarse}, levels = {levels}, '
-            f'reach = {reach}: need length > 0, coarse >= 3, levels >= 0, reach >= 1'
+            f'reach = {reach}: need length > 0, coarse >= 3, levels >= 0, reach >= 2'
         )
         raise ParameterError(msg)
     at = np.asarray(points, dtype=float).ravel()
+    if not np.all(np.isfinite(at)):
+        msg = f'dyadic grid: the points {at} must be finite'
+        raise ParameterError(msg)
     x = np.linspace(0.0, length, coarse)
     H = length / (coarse - 1)
     for level in range(levels):
@@ -70,13 +75,17 @@ def control_bounds(x: Array) -> Array:
 
 def remap(x_old: Array, c_old: Array, x_new: Array) -> Array:
     """A density ``c_old`` (n_old,), constant over each control volume of the nodes
-    ``x_old``, averaged over the control volumes of ``x_new`` (same ends): (n_new,).
-    ``sum(w_new c_new) == sum(w_old c_old)`` to round-off, ``w`` the volumes' widths: each
-    new volume sums the pieces of the old ones it overlaps (no differences of running
-    sums, so a film of nanometres beside one of microns keeps its digits), and the same
-    nodes return the density unchanged."""
-    b_old, b_new = control_bounds(np.asarray(x_old)), control_bounds(np.asarray(x_new))
-    if not (np.isclose(b_old[0], b_new[0]) and np.isclose(b_old[-1], b_new[-1])):
+    ``x_old``, averaged over the control volumes of ``x_new`` (the same ends, exactly):
+    (n_new,). ``sum(w_new c_new) == sum(w_old c_old)`` to round-off, ``w`` the volumes'
+    widths: each new volume sums the pieces of the old ones it overlaps (no differences of
+    running sums, so a film of nanometres beside one of microns keeps its digits), and the
+    same nodes return the density unchanged."""
+    x_old, x_new = np.asarray(x_old, dtype=float), np.asarray(x_new, dtype=float)
+    if len(c_old) != len(x_old):
+        msg = f'remap: {len(c_old)} values for {len(x_old)} nodes'
+        raise ParameterError(msg)
+    b_old, b_new = control_bounds(x_old), control_bounds(x_new)
+    if b_old[0] != b_new[0] or b_old[-1] != b_new[-1]:
         msg = (
             f'remap: the grids span [{b_old[0]}, {b_old[-1]}] and [{b_new[0]}, {b_new[-1]}], '
             'not the same interval'

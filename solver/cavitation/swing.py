@@ -66,8 +66,12 @@ class Record:
     fluid_steps: Array
     """(steps,) the load the fluid carries at the end of each step, N/m."""
     fluid_error: float
-    """The largest change of the fluid in the cut over a step that the inflow at its ends
-    does not account for, m^2: the steps' tolerance and the remap's round-off."""
+    """The largest change of the fluid in the inner control volumes over a step that the
+    inflow through the cut's ends does not account for, m^2: ``dt`` times the sum of the
+    step's rows, within its Newton tolerance."""
+    remap_error: float
+    """The largest change of the fluid in the whole cut that carrying the content to a
+    step's nodes made, m^2: the remap's round-off."""
     retries: int
     """The steps taken again as two half steps."""
 
@@ -109,6 +113,7 @@ class _Sums:
     contact: float = 0.0
     wear: float = 0.0
     error: float = 0.0
+    remap_error: float = 0.0
     retries: int = 0
 
 
@@ -135,6 +140,8 @@ def _step(
         raise ParameterError(msg)
     before = remap(state.x, state.content, x)
     w = np.diff(control_bounds(x))
+    held = float(np.sum(np.diff(control_bounds(state.x)) * state.content))
+    sums.remap_error = max(sums.remap_error, abs(float(np.sum(w * before)) - held))
     hg = case.gap(x - swing.shift(t))
     U = swing.speed(case, t)
     switch = np.maximum((Db - hg[1:-1]) / k, 0.0)
@@ -210,5 +217,6 @@ def march(
         count / steps,
         fluid_steps,
         sums.error,
+        sums.remap_error,
         sums.retries,
     )

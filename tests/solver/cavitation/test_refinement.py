@@ -50,6 +50,12 @@ def test_bad_grids_are_refused_by_name() -> None:
     with pytest.raises(ParameterError, match='dyadic grid'):
         dyadic(1.0, 2, 3, np.array([0.5]))
     with pytest.raises(ParameterError, match='dyadic grid'):
-        dyadic(1.0, 11, 2, np.array([0.5]), reach=0)
+        dyadic(1.0, 11, 2, np.array([0.5]), reach=1)
+    with pytest.raises(ParameterError, match='must be finite'):
+        dyadic(1.0, 11, 2, np.array([np.nan]))
     with pytest.raises(ParameterError, match='not the same interval'):
         remap(np.linspace(0, 1, 5), np.ones(5), np.linspace(0, 2, 5))
+    with pytest.raises(ParameterError, match='not the same interval'):
+        remap(np.linspace(0, 1, 5), np.ones(5), np.linspace(0, 1 + 1e-9, 5))
+    with pytest.raises(ParameterError, match='3 values for 5 nodes'):
+        remap(np.linspace(0, 1, 5), np.ones(3), np.linspace(0, 1, 7))
