@@ -1,12 +1,14 @@
 """The fluid's load beside a moving contact: the swinging plateau case on nodes refined about
 its edges, rung by rung, and on even nodes.
 
-    python -m studies.moving_edge [--swing 0.5e-3] [--dt 0.01] [--rungs 0 5]
-                                  [--coarse 51] [--even 401 1601] [--record FILE]
+    python -m studies.moving_edge [--swing 0.5e-3] [--speed 1e-3] [--period 0.4]
+                                  [--dt 0.01] [--rungs 0 5] [--coarse 51]
+                                  [--even 401 1601] [--record FILE]
 
-The case is :mod:`solver.cavitation.swing` (the plateau of ``e = 1.2 c``, ``U = 1 mm/s``
-reciprocating over ``T = 0.4 s``, the contact's centre ``--swing`` m to either side), one
-period of backward-Euler steps of ``--dt`` s (10 ms: 40 steps) from the drained start. Rung
+The case is :mod:`solver.cavitation.swing` (the plateau of ``e = 1.2 c``, the sliding speed
+``--speed`` m/s reciprocating over ``--period`` s, the contact's centre ``--swing`` m to
+either side), one period of backward-Euler steps of ``--dt`` s (10 ms: 40 steps) from the
+drained start. Rung
 ``k`` of the refined ladder is ``--coarse`` nodes (51: 880 um) refined ``4 + k`` levels
 about the edges with a reach of ``4 2^k`` cells a level
 (:func:`solver.cavitation.swing.refined`): from one rung to the next the spacing halves at
@@ -60,6 +62,7 @@ def run(
     rec = march(case, swing, nodes, dt, round(swing.T / dt))
     return {
         'swing': swing.A,
+        'speed': case.U,
         'period': swing.T,
         'dt': dt,
         'kind': kind,
@@ -83,32 +86,37 @@ def recorded(path: Path | None) -> list[dict[str, Any]]:
     return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
 
 
-def _study(row: dict[str, Any]) -> tuple[int, float, float, float]:
+def _study(row: dict[str, Any]) -> tuple[int, float, float, float, float]:
     """What a recorded row was run with besides its grid: the coarse nodes under a rung,
-    the swing's amplitude and period, the step."""
-    return row['coarse'], row['swing'], row['period'], row['dt']
+    the swing's amplitude, the sliding speed, the period and the step."""
+    return row['coarse'], row['swing'], row['speed'], row['period'], row['dt']
 
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog='python -m studies.moving_edge', description=__doc__)
     parser.add_argument('--swing', type=float, default=0.5e-3, help='amplitude, m')
+    parser.add_argument('--speed', type=float, default=1e-3, help='sliding amplitude, m/s')
+    parser.add_argument('--period', type=float, default=0.4, help='s')
     parser.add_argument('--dt', type=float, default=DT, help='time step, s')
     parser.add_argument('--coarse', type=int, default=COARSE, help='refined ladder')
     parser.add_argument('--rungs', type=int, nargs=2, default=(0, 5), metavar=('FIRST', 'LAST'))
     parser.add_argument('--even', type=int, nargs='*', default=[], metavar='N')
     parser.add_argument('--record', type=Path, default=None, help='JSON lines, resumed')
     args = parser.parse_args(argv)
-    case = Plateau(Parameters(), e=1.2, U=1e-3)
-    swing = Swing(A=args.swing)
+    case = Plateau(Parameters(), e=1.2, U=args.speed)
+    swing = Swing(A=args.swing, T=args.period)
     rows = recorded(args.record)
     grids = [('refined', k) for k in range(args.rungs[0], args.rungs[1] + 1)]
     grids += [('even', n) for n in args.even]
     steps = round(swing.T / args.dt)
-    print(f'swing {swing.A * 1e3:g} mm, period {swing.T:g} s, {steps} steps of {args.dt:g} s')
+    print(
+        f'swing {swing.A * 1e3:g} mm, sliding {case.U * 1e3:g} mm/s, period {swing.T:g} s, '
+        f'{steps} steps of {args.dt:g} s'
+    )
     print('grid          finest um   nodes   fluid N/m  contact N/m     wear  retries     s')
     for grid in grids:
         coarse = args.coarse if grid[0] == 'refined' else 0
-        key = (*grid, coarse, swing.A, swing.T, args.dt)
+        key = (*grid, coarse, swing.A, case.U, swing.T, args.dt)
         done = [r for r in rows if (r['kind'], r['size'], *_study(r)) == key]
         row = done[0] if done else run(case, swing, grid, args.dt, args.coarse)
         if not done and args.record is not None:

@@ -130,6 +130,7 @@ def solve(
     tol: float = 1e-10,
     max_iterations: int = 100,
     project: Callable[[Array, Array], Projection] | None = None,
+    stall: float = 0.0,
 ) -> Solution:
     """Solve ``M(p, r) = 0`` with ``p >= 0, r >= 0, p r = 0``.
 
@@ -150,6 +151,10 @@ def solve(
     project : callable, optional
         ``(p, r) -> projection`` of the line search's trial points ``(p, r)`` stacked, made at
         each iterate (see :data:`Projection`).
+    stall : float
+        Where no damped step decreases the merit with the residual within ``stall`` times
+        ``tol``, the iterate is taken as converged (the merit at the rows' round-off, as
+        :data:`solver.cavitation.sphere.STALL_FACTOR` has it); 0: never.
 
     Raises
     ------
@@ -181,15 +186,20 @@ def solve(
             ],
             format='csc',
         )
-        x, lam, (f, Mp, Mr, da, db) = damped_update(
-            direction(J, f, 'Fischer-Burmeister Newton', res),
-            f,
-            x,
-            system,
-            'Fischer-Burmeister Newton',
-            res,
-            None if project is None else project(x[:n], x[n:]),
-        )
+        try:
+            x, lam, (f, Mp, Mr, da, db) = damped_update(
+                direction(J, f, 'Fischer-Burmeister Newton', res),
+                f,
+                x,
+                system,
+                'Fischer-Burmeister Newton',
+                res,
+                None if project is None else project(x[:n], x[n:]),
+            )
+        except ConvergenceError:
+            if res <= stall * tol:
+                return Solution(x[:n].copy(), x[n:].copy(), hist)
+            raise
         hist.step.append(lam)
     msg = (
         f'Fischer-Burmeister Newton did not converge in {max_iterations} updates '

@@ -23,6 +23,7 @@ from numpy.typing import NDArray
 from solver.cavitation.fbns import solve as fb_solve
 from solver.cavitation.plateau import Cut, Plateau, edges
 from solver.cavitation.refinement import control_bounds, dyadic, remap
+from solver.cavitation.sphere import STALL_FACTOR
 from solver.errors import ConvergenceError, ParameterError
 
 Array = NDArray[np.float64]
@@ -156,6 +157,7 @@ def _step(
             tol=tol,
             max_iterations=max_iterations,
             project=cut.project,
+            stall=STALL_FACTOR,
         )
     except ConvergenceError:
         if halvings == 0:
@@ -190,9 +192,10 @@ def march(
     contact at the centre of the swing, the film full and at rest), each on the nodes of
     ``nodes`` at its end. ``max_iterations`` bounds a step's Newton updates: where the
     contact first moves off its start, the film's edge moves about a node an update (on
-    3201 even nodes the second step takes about 1200). A step whose Newton stalls is taken
-    as two half steps, each of them halved again if it stalls, down to an eighth
-    (:attr:`Record.retries` counts them)."""
+    3201 even nodes the second step takes about 1200). A Newton that finds no descent within
+    10 times the tolerance has converged (:data:`solver.cavitation.sphere.STALL_FACTOR`); a
+    step whose Newton stalls farther off is taken as two half steps, each of them halved
+    again if it stalls, down to an eighth (:attr:`Record.retries` counts them)."""
     if steps < 1 or not dt > 0:
         msg = f'swinging march dt = {dt!r}, steps = {steps}: need dt > 0 and steps >= 1'
         raise ParameterError(msg)
