@@ -198,33 +198,11 @@ def _rows_d_dn(  # type: ignore[no-untyped-def]
     s, a_n, a_s, a_w, a_e, R, dt, w_t, w_p, df, du_theta, du_phi, du_t, v_theta, v_phi, p, r, out
 ):
     """:func:`_rows` of the three derivatives ``df[k]``, ... (3, nt, np) into ``out[k]``
-    (3, nt-2, np-2), with no content before (the rows are linear in the coefficients): the
-    same arithmetic, one pass over the nodes (the upwind sides found once for the three)."""
-    for i in range(1, p.shape[0] - 1):
-        si = s[i]
-        for j in range(1, p.shape[1] - 1):
-            dp_n = p[i, j] - p[i - 1, j]
-            dp_s = p[i + 1, j] - p[i, j]
-            dp_w = p[i, j] - p[i, j - 1]
-            dp_e = p[i, j + 1] - p[i, j]
-            t_n = _upwind(v_theta[i - 1, j] + v_theta[i, j], r[i - 1, j], r[i, j])[0]
-            t_s = _upwind(v_theta[i, j] + v_theta[i + 1, j], r[i, j], r[i + 1, j])[0]
-            t_w = _upwind(v_phi[i, j - 1] + v_phi[i, j], r[i, j - 1], r[i, j])[0]
-            t_e = _upwind(v_phi[i, j] + v_phi[i, j + 1], r[i, j], r[i, j + 1])[0]
-            open_ = 1.0 - r[i, j]
-            for k in range(3):
-                f, u_theta, u_phi = df[k], du_theta[k], du_phi[k]
-                q_n = a_n[i] * 0.5 * (f[i, j] + f[i - 1, j]) * dp_n
-                q_s = a_s[i] * 0.5 * (f[i + 1, j] + f[i, j]) * dp_s
-                q_w = a_w[j] * 0.5 * (f[i, j] + f[i, j - 1]) * dp_w
-                q_e = a_e[j] * 0.5 * (f[i, j + 1] + f[i, j]) * dp_e
-                F_n = 0.5 * (u_theta[i - 1, j] + u_theta[i, j]) * t_n
-                F_s = 0.5 * (u_theta[i, j] + u_theta[i + 1, j]) * t_s
-                F_w = 0.5 * (u_phi[i, j - 1] + u_phi[i, j]) * t_w
-                F_e = 0.5 * (u_phi[i, j] + u_phi[i, j + 1]) * t_e
-                div = (F_s - F_n) / w_t[i] + (F_e - F_w) / w_p[j]
-                squeeze = R * si * (du_t[k, i, j] * open_) / dt
-                out[k, i - 1, j - 1] = si * (q_s - q_n) + (q_e - q_w) - R * si * (div + squeeze)
+    (3, nt-2, np-2), with no content before (the rows are linear in the coefficients)."""
+    zero = np.zeros(p.shape)
+    geometry = (s, a_n, a_s, a_w, a_e, R, dt, w_t, w_p)
+    for k in range(3):
+        _rows(*geometry, df[k], du_theta[k], du_phi[k], du_t[k], v_theta, v_phi, zero, p, r, out[k])
 
 
 @_jit
