@@ -168,14 +168,23 @@ class Cut:
         derivatives = (0.5 * df[:-1], 0.5 * df[1:], 0.5 * dh[:-1], 0.5 * dh[1:])
         return 0.5 * (f[1:] + f[:-1]), 0.5 * (h[1:] + h[:-1]), derivatives
 
+    def upwind(self, r: Array) -> Array:
+        """The film fraction ``1 - r`` of each face's upwind node, (n - 1,), for the cavity
+        fraction ``r`` (n,) with the ends: the lower node's where ``U >= 0``, else the
+        upper one's."""
+        return 1.0 - (r[:-1] if self.U >= 0.0 else r[1:])
+
     def fluxes(self, p: Array, h: Array, dh: Array, r: Array) -> Array:
         """The volume flux through each face, (n - 1,) m^2/s, towards larger x, for the
         pressure ``p``, the film ``h`` with ``dh/dp`` and the cavity fraction ``r``, (n,)
-        each with the ends: Poiseuille and Couette, the film fraction of the face's
-        upwind node."""
+        each with the ends: Poiseuille and Couette (:meth:`balance`'s fluxes)."""
         f_face, h_face, _ = self.faces(h, dh)
-        up = 1.0 - (r[:-1] if self.U >= 0.0 else r[1:])
-        return np.asarray(-f_face * np.diff(p) / self.dx + 0.5 * self.U * h_face * up)
+        return self._flux(f_face, h_face, np.diff(p) / self.dx, self.upwind(r))
+
+    def _flux(self, f_face: Array, h_face: Array, grad: Array, up: Array) -> Array:
+        """The face fluxes of the face coefficients, the pressure gradient and the upwind
+        film fractions, (n - 1,) each."""
+        return np.asarray(-f_face * grad + 0.5 * self.U * h_face * up)
 
     def balance(self, p_in: Array, r_in: Array) -> tuple[Array, sp.spmatrix, sp.spmatrix]:
         """The mass balance of the inner nodes over the step, (m,) m^2/s, and its Jacobians
@@ -187,10 +196,9 @@ class Cut:
         p, h, dh = self.film(p_in)
         r = np.concatenate([[0.0], r_in, [0.0]])
         U = self.U
-        forward = U >= 0.0  # each face's upwind node: the lower one, else the upper one
-        grad, up = np.diff(p) / dx, 1.0 - (r[:-1] if forward else r[1:])
+        grad, up = np.diff(p) / dx, self.upwind(r)
         f_face, h_face, (df_lo, df_hi, dh_lo, dh_hi) = self.faces(h, dh)
-        q = -f_face * grad + 0.5 * U * h_face * up  # (n - 1,) face fluxes
+        q = self._flux(f_face, h_face, grad, up)  # (n - 1,) face fluxes
         inner = slice(1, -1)
         M = q[1:] - q[:-1] + V * (h[inner] * (1.0 - r[inner]) - before) / dt
         dq_lo = f_face / dx - df_lo * grad + 0.5 * U * dh_lo * up
@@ -198,7 +206,7 @@ class Cut:
         main = dq_lo[1:] - dq_hi[:-1] + V * (1.0 - r[inner]) * dh[inner] / dt
         Jp = sp.diags([-dq_lo[1:-1], main, dq_hi[1:-1]], [-1, 0, 1], shape=(m, m), format='csc')
         dq_r = -0.5 * U * h_face  # through a face, per film fraction of its upwind node
-        if forward:  # face i + 1/2 upwind of node i: its own right face, its left neighbour's
+        if U >= 0.0:  # face i + 1/2 upwind of node i: its own right face, its left neighbour's
             diagonals, offsets = [-dq_r[1:-1], dq_r[1:] - V * h[inner] / dt], [-1, 0]
         else:  # its own left face, its right neighbour's
             diagonals, offsets = [-dq_r[:-1] - V * h[inner] / dt, dq_r[1:-1]], [0, 1]

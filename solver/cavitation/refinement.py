@@ -56,12 +56,12 @@ def dyadic(length: float, coarse: int, levels: int, points: Array, reach: int = 
         raise ParameterError(msg)
     x = np.linspace(0.0, length, coarse)
     H = length / (coarse - 1)
-    for level in range(levels):
+    for level in range(levels if at.size else 0):  # no points: nowhere to refine
         size = H / 2**level
         lo, hi = x[:-1], x[1:]
         # the distance from each cell to the nearest point (0 inside the cell)
         gap = np.maximum(lo[:, None] - at[None, :], at[None, :] - hi[:, None])
-        near = np.min(np.maximum(gap, 0.0), axis=1) < reach * size if at.size else lo < 0
+        near = np.min(np.maximum(gap, 0.0), axis=1) < reach * size
         split = near & (hi - lo > 0.75 * size)  # cells of this level only
         x = np.sort(np.concatenate([x, 0.5 * (lo[split] + hi[split])]))
     return np.asarray(x, dtype=np.float64)

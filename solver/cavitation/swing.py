@@ -97,10 +97,11 @@ def refined(case: Plateau, swing: Swing, coarse: int, levels: int, reach: int = 
 
 @dataclass(frozen=True)
 class _State:
-    """The cut at the end of a step: its nodes and, at them, the pressure, the cavity
-    fraction and the film content, (n,) each with the ends."""
+    """The cut at the end of a step: its nodes, their control volumes' widths and, at them,
+    the pressure, the cavity fraction and the film content, (n,) each with the ends."""
 
     x: Array
+    w: Array
     p: Array
     r: Array
     content: Array
@@ -141,7 +142,7 @@ def _step(
         raise ParameterError(msg)
     before = remap(state.x, state.content, x)
     w = np.diff(control_bounds(x))
-    held = float(np.sum(np.diff(control_bounds(state.x)) * state.content))
+    held = float(np.sum(state.w * state.content))
     sums.remap_error = max(sums.remap_error, abs(float(np.sum(w * before)) - held))
     hg = case.gap(x - swing.shift(t))
     U = swing.speed(case, t)
@@ -176,7 +177,7 @@ def _step(
     sums.fluid += dt * float(np.sum(w * p))
     sums.contact += dt * float(np.sum(w * p_c))
     sums.wear += dt * abs(U) * float(np.sum(w * (h / P.roughness) ** (-P.alpha_w) * (p + p_c)))
-    return _State(x, p, r, content)
+    return _State(x, w, p, r, content)
 
 
 def march(
@@ -204,13 +205,14 @@ def march(
     x = nodes(0.0)
     hg = case.gap(x)
     p = np.concatenate([[0.0], np.maximum((Db - hg[1:-1]) / k, 0.0), [0.0]])
-    state = _State(x, p, np.zeros_like(x), np.maximum(hg + k * p, Db))  # full, at rest
+    w = np.diff(control_bounds(x))
+    state = _State(x, w, p, np.zeros_like(x), np.maximum(hg + k * p, Db))  # full, at rest
     sums = _Sums()
     fluid_steps = np.empty(steps)
     count = 0
     for step in range(1, steps + 1):
         state = _step(case, swing, nodes, state, step * dt, dt, sums, (tol, max_iterations), 3)
-        fluid_steps[step - 1] = float(np.sum(np.diff(control_bounds(state.x)) * state.p))
+        fluid_steps[step - 1] = float(np.sum(state.w * state.p))
         count += len(state.x)
     span = steps * dt
     return Record(
